@@ -1,0 +1,38 @@
+"""The stepper face every engine implements (ARCHITECTURE.md, brax-style back-ends).
+
+The run loop only ever talks to this face: read the bodies' state, push forces and
+torques on their centres of mass for the next step, advance by ``dt``.  Strings are the
+stepper's business (MuJoCo tendons, or forces the PyBullet stepper computes itself).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol, Sequence
+
+
+@dataclass
+class BodyState:
+    """World-frame state of N spheres as plain lists of 3-tuples (cheap on the per-step
+    path): positions (m), velocities (m/s), angular velocities (rad/s); time (s)."""
+
+    time: float
+    positions: list
+    velocities: list
+    angular_velocities: list
+
+
+class Stepper(Protocol):
+    """Engine back-end.  ``forces`` and ``torques`` are sequences of N 3-tuples (N, N m),
+    applied at each sphere's centre of mass and held over the next ``step``."""
+
+    n_bodies: int
+
+    def state(self) -> BodyState: ...
+
+    def push(self, forces: Sequence, torques: Sequence) -> None: ...
+
+    def step(self, dt: float) -> None: ...
+
+    def string_tensions(self) -> list[float]: ...
+
+    def close(self) -> None: ...

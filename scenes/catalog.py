@@ -1,0 +1,242 @@
+"""The catalog of named scenes and the source's cases as presets.
+
+Scenes: ``newtons-cradle`` (dry, ch. 2), ``stokes-cradle`` (three wet spheres, ch. 3-4),
+``wet-pair`` (two wet spheres head-on, ch. 3.4/5.4.1), ``oblique-pendulum`` (ch. 5, 6.3),
+``oblique-free`` (ch. 6.4).  Presets: Table 3.2 (``hmu_cs_tk`` ... ``lmu_ss_tn``),
+``ch4_reduced_bridge`` (ch. 4), ``fig4.3`` (ch. 4, Fig. 4.3), Table 5.1 cases, ``fig6.2``,
+``fig6.3``.  Every value is SI (lengths in m, viscosity in Pa s, pressure in Pa) except
+``theta0`` in degrees.
+"""
+from __future__ import annotations
+
+from forces.dry_names import DRY_LAW_NAMES
+from scenes.params import Param, ParameterError, UsageError
+from scenes.spec import SceneDef, SceneSpec
+
+
+def _f(name, default, unit, doc, lo=None, hi=None):
+    return Param(name, default, unit, doc, "float", lo, hi)
+
+
+def _choice(name, default, doc, choices):
+    return Param(name, default, "-", doc, "choice", choices=tuple(choices))
+
+
+def _bool(name, default, doc):
+    return Param(name, default, "-", doc, "bool")
+
+
+# ---- parameter groups shared by scenes ----
+def _spheres(material="chrome", radius=0.0127):
+    return (
+        _choice("material", material, "sphere material: sets density, E, nu, Y and the default e_dry",
+                ("chrome", "stainless", "glass")),
+        _f("radius", radius, "m", "sphere radius R (both spheres equal; a = R/2)", 1e-6, 0.1),
+        _f("e_dry", None, "-", "dry restitution coefficient at rebound (default: the material's)", 0.0, 1.0),
+    )
+
+
+def _impact(v_imp):
+    return (
+        _f("v_imp", v_imp, "m/s", "impact speed: relative speed at first film contact (give v_imp or St)", 1e-5, 10.0),
+        _f("St", None, "-", "Stokes number m v0/(6 pi mu a^2) instead of v_imp (normal St_n for oblique scenes)", 1e-4, 1e5),
+    )
+
+
+def _film(mu, x_b, p_gt):
+    return (
+        _f("mu", mu, "Pa s", "liquid viscosity", 1e-4, 1e4),
+        _f("x_b", x_b, "m", "roughness: rebound when the gap reaches x_b", 1e-10, 1e-3),
+        _f("p_gt", p_gt, "Pa", "glass-transition pressure of the oil (rebound when the axis pressure reaches it)", 2e5, 1e12),
+        _choice("x_gt_form", "exact", "glass-transition gap: exact root of eq. 3.4, or the small-gap form of ch. 6",
+                ("exact", "small_gap")),
+        _bool("elastohydro", True, "use the elastohydrodynamic rebound length x_r (eq. 5.14; needs E and nu)"),
+        _f("rho_l", 970.0, "kg/m^3", "liquid density (for the gap Reynolds number)", 1.0, 2e4),
+        _f("sigma", 0.02, "N/m", "surface tension (for Ca, Ce and the capillary bridge)", 1e-4, 1.0),
+    )
+
+
+def _strings(length=1.0):
+    return (
+        _f("string_length", length, "m", "string length, pivot to sphere centre", 0.05, 10.0),
+        _f("string_stiffness", 1200.0, "N/m", "string stiffness (pull only)", 1.0, 1e8),
+        _choice("start", "release", "engine start: striker released from rest on its arc, or placed at first contact with v_imp",
+                ("release", "contact")),
+    )
+
+
+def _oblique():
+    return (
+        _f("theta0", 0.0, "deg", "impact angle between the relative velocity and the line of centres", 0.0, 89.0),
+        _choice("tangential_gap", "frozen", "gap in the tangential log ln(2a/x): frozen at x0 (source) or instantaneous",
+                ("frozen", "instantaneous")),
+        _bool("published_factors", False,
+              "reproduce the source's figures: sphere mass in centrifugal/Coriolis terms, printed 4 pi a sigma capillary prefactor"),
+        _f("arrest_fraction", 0.01, "-", "a pair counts as arrested when |v_n| falls below this fraction of its initial v_n", 1e-6, 0.5),
+    )
+
+
+def _check_film(values, x0_names):
+    for name in x0_names:
+        if values[name] <= values["x_b"]:
+            raise ParameterError(
+                f"parameter {name}={values[name]:g} is not allowed: it must be above x_b={values['x_b']:g} m (unit: m)"
+            )
+
+
+def _check_stokes(values):
+    _check_film(values, ("x0_12", "x0_23"))
+    if values["xf_23"] < values["x0_23"]:
+        raise ParameterError(
+            f"parameter xf_23={values['xf_23']:g} is not allowed: it must be at least x0_23={values['x0_23']:g} m (unit: m)"
+        )
+
+
+def _check_wet_pair(values):
+    _check_film(values, ("x0",))
+    if values.get("xf") is not None and values["xf"] < values["x0"]:
+        raise ParameterError(
+            f"parameter xf={values['xf']:g} is not allowed: it must be at least x0={values['x0']:g} m (unit: m)"
+        )
+
+
+NEWTONS_CRADLE = SceneDef(
+    name="newtons-cradle",
+    doc="Dry Newton's cradle: a striker hits two resting targets (touching or gapped), ch. 2",
+    params=_spheres("chrome") + (
+        _choice("law", "hertz", "dry contact law (hard = the hard-sphere series of binary collisions)",
+                DRY_LAW_NAMES + ("hard",)),
+        _f("v_imp", 0.5, "m/s", "striker speed at first contact", 1e-4, 10.0),
+        _f("gap_23", 0.0, "m", "surface gap between the two targets (0 = touching)", 0.0, 0.05),
+    ) + _strings(),
+    interactions=("dry_contact",),
+)
+
+STOKES_CRADLE = SceneDef(
+    name="stokes-cradle",
+    doc="Stokes's cradle: three oil-coated spheres in a line, the targets joined by a liquid bridge, ch. 3-4",
+    params=_spheres("chrome") + _impact(0.4) + _film(12.0, 1e-6, 5.5e8) + (
+        _f("x0_12", 412e-6, "m", "film thickness between striker and first target at first contact", 1e-9, 0.01),
+        _f("x0_23", 10e-6, "m", "gap between the two targets (liquid-bridged)", 1e-9, 0.01),
+        _f("xf_23", 1534e-6, "m", "x_excess: film end for the 2-3 pair (bridge volume over one cap, eqs 3.5-3.7)", 1e-9, 0.05),
+    ) + _strings(),
+    interactions=("normal_lubrication", "rebound_criteria", "dry_restitution"),
+    check=_check_stokes,
+)
+
+WET_PAIR = SceneDef(
+    name="wet-pair",
+    doc="Two oil-coated spheres colliding head-on on pendulum strings (or free), ch. 3.4 and 5.4.1",
+    params=_spheres("chrome") + _impact(0.1) + _film(12.0, 1e-6, 12e6) + (
+        _f("x0", 420e-6, "m", "film thickness at first contact (= x_max for a fresh coating)", 1e-9, 0.01),
+        _f("xf", None, "m", "film end x_f = x_max (default: x0)", 1e-9, 0.05),
+        _bool("strings", True, "hang the spheres on strings (off: free spheres, no gravity)"),
+    ) + _strings(),
+    interactions=("normal_lubrication", "rebound_criteria", "dry_restitution"),
+    check=_check_wet_pair,
+)
+
+OBLIQUE_PENDULUM = SceneDef(
+    name="oblique-pendulum",
+    doc="Oblique wet collision of two spheres on single strings from a rotated plate, ch. 5 and 6.3",
+    params=_spheres("chrome") + _impact(0.1) + _film(12.0, 1e-6, 12e6) + (
+        _f("x0", 420e-6, "m", "film thickness at first contact", 1e-9, 0.01),
+        _bool("strings", True, "string tension on (eqs 5.6-5.7); off = the same pair with no strings"),
+    ) + _oblique() + _strings(),
+    interactions=("normal_lubrication", "tangential_lubrication", "rebound_criteria", "dry_restitution", "strings"),
+    check=lambda v: _check_film(v, ("x0",)),
+)
+
+OBLIQUE_FREE = SceneDef(
+    name="oblique-free",
+    doc="Free oblique wet collision with a pendular capillary bridge and its rupture, ch. 6.4",
+    params=_spheres("glass", 100e-6) + _impact(0.05) + _film(2.0, 0.2e-6, 20e6) + (
+        _f("x0", 8e-6, "m", "film thickness at first contact (lubrication acts inside x0 only)", 1e-9, 0.01),
+        _f("bridge_volume", 0.1, "-", "dimensionless bridge volume V* = V/R^3", 1e-4, 1.0),
+        _f("contact_angle", 0.0, "deg", "liquid contact angle phi in the Mikami regression", 0.0, 60.0),
+    ) + _oblique(),
+    interactions=("normal_lubrication", "tangential_lubrication", "rebound_criteria", "dry_restitution", "capillary_bridge"),
+    check=lambda v: _check_film(v, ("x0",)),
+)
+
+# ---- presets ----
+# Table 3.2 (ch. 3): glass-transition pressure 5.5e8 Pa for all; v_imp is the middle of the
+# experimental range (the range is in preset_docs).  lmu_ss_tn's x_excess prints "068" in the
+# OCR: 868 um is our reading (PHYSICS.md section 4).
+_TABLE_3_2 = {
+    # name: (mu, steel, x0_12 um, x0_23 um, x_excess um, v_lo, v_hi)
+    "hmu_cs_tk": (12.0, "chrome", 412, 10, 1534, 0.22, 0.65),
+    "hmu_cs_tn": (12.0, "chrome", 310, 7, 1138, 0.23, 0.83),
+    "hmu_ss_tk": (12.0, "stainless", 416, 10, 1577, 0.11, 1.8),
+    "hmu_ss_tn": (12.0, "stainless", 313, 7, 1155, 0.11, 0.84),
+    "lmu_cs_tk": (5.1, "chrome", 280, 10, 1106, 0.14, 0.55),
+    "lmu_cs_tn": (5.1, "chrome", 202, 10, 892, 0.17, 0.87),
+    "lmu_ss_tk": (5.1, "stainless", 295, 10, 1105, 0.11, 0.40),
+    "lmu_ss_tn": (5.1, "stainless", 219, 10, 868, 0.19, 0.51),
+}
+TABLE_3_2 = _TABLE_3_2
+for _name, (_mu, _steel, _x12, _x23, _xe, _lo, _hi) in _TABLE_3_2.items():
+    STOKES_CRADLE.presets[_name] = {
+        "mu": _mu, "material": _steel, "x0_12": _x12 * 1e-6, "x0_23": _x23 * 1e-6,
+        "xf_23": _xe * 1e-6, "p_gt": 5.5e8, "v_imp": round(0.5 * (_lo + _hi), 3), "St": None,
+    }
+    STOKES_CRADLE.preset_docs[_name] = f"Table 3.2: {_mu} Pa s, {_steel}, experimental v_imp {_lo}-{_hi} m/s"
+STOKES_CRADLE.presets["ch4_reduced_bridge"] = {
+    "mu": 12.0, "material": "stainless", "x0_12": 323e-6, "x0_23": 11e-6, "xf_23": 800e-6, "p_gt": 5.5e8,
+}
+STOKES_CRADLE.preset_docs["ch4_reduced_bridge"] = "ch. 4: reduced bridge after a 120 s drip, 12 Pa s stainless"
+STOKES_CRADLE.presets["fig4.3"] = {
+    "mu": 12.0, "material": "chrome", "x0_12": 410e-6, "x0_23": 14e-6, "xf_23": 1534e-6, "p_gt": 5.5e8,
+}
+STOKES_CRADLE.preset_docs["fig4.3"] = "Fig. 4.3: 12 Pa s chrome, x0_12 410 um, x0_23 14 um (vary xf_23)"
+
+# Fig. 6.2 (ch. 6.3): pendulum, e_dry 0.99, x0 420 um, x_b 1 um, a 0.63 cm, mu 12, p_gt 12 MPa
+_FIG_6_2 = {"material": "chrome", "radius": 0.0127, "e_dry": 0.99, "x0": 420e-6, "x_b": 1e-6,
+            "mu": 12.0, "p_gt": 12e6}
+WET_PAIR.presets["fig6.2"] = dict(_FIG_6_2)
+WET_PAIR.preset_docs["fig6.2"] = "Fig. 6.2 head-on: St_n* = 1.4 (published), about 1.45 from first principles"
+OBLIQUE_PENDULUM.presets["fig6.2"] = dict(_FIG_6_2)
+OBLIQUE_PENDULUM.preset_docs["fig6.2"] = "Fig. 6.2: pendulum, St*(theta0) = 1.4, 1.3, 0.9, 0.4, 0.1 at 0-65 deg (published)"
+
+# Table 5.1 (ch. 5.3.1): viscosity, coating thickness, steel, radius; p_gt as Fig. 6.2.
+_TABLE_5_1 = {
+    "lmu_x0med_ss_alarge": (5.12, 270, "stainless", 12.7),
+    "lmu_x0small_ss_alarge": (5.12, 180, "stainless", 12.7),
+    "mmu_x0med_cs_asmall": (12.0, 263, "chrome", 7.9),
+    "mmu_x0large_cs_alarge": (12.0, 418, "chrome", 12.7),
+    "mmu_x0large_ss_alarge": (12.0, 420, "stainless", 12.7),
+    "mmu_x0med_cs_alarge": (12.0, 270, "chrome", 12.7),
+    "mmu_x0med_ss_alarge": (12.0, 270, "stainless", 12.7),
+    "hmu_x0xlarge_ss_alarge": (99.0, 850, "stainless", 12.7),
+}
+TABLE_5_1 = _TABLE_5_1
+for _name, (_mu, _x0, _steel, _R) in _TABLE_5_1.items():
+    OBLIQUE_PENDULUM.presets[_name] = {"mu": _mu, "x0": _x0 * 1e-6, "material": _steel, "radius": _R * 1e-3}
+    OBLIQUE_PENDULUM.preset_docs[_name] = f"Table 5.1: {_mu} Pa s, x0 {_x0} um, {_steel}, R {_R} mm"
+
+# Fig. 6.3 (ch. 6.4): free glass beads, e_dry 0.99, x0 8 um, x_b 0.2 um, a 50 um, mu 2,
+# m 5.2e-6 g, sigma 0.025, p_gt 20 MPa, V* 0.1; no E or nu given, so x_r is off.  The
+# small-gap x_gt is what reproduces St_n* = 0.11 (PHYSICS.md section 3).
+OBLIQUE_FREE.presets["fig6.3"] = {
+    "material": "glass", "radius": 100e-6, "e_dry": 0.99, "x0": 8e-6, "x_b": 0.2e-6, "mu": 2.0,
+    "sigma": 0.025, "p_gt": 20e6, "bridge_volume": 0.1, "elastohydro": False, "x_gt_form": "small_gap",
+}
+OBLIQUE_FREE.preset_docs["fig6.3"] = "Fig. 6.3: stick region bounded by Ce* = 4.2 and St_n* = 0.11"
+OBLIQUE_FREE.presets["fig6.3"]["elastohydro"] = False
+
+SCENES: dict[str, SceneDef] = {
+    s.name: s for s in (NEWTONS_CRADLE, STOKES_CRADLE, WET_PAIR, OBLIQUE_PENDULUM, OBLIQUE_FREE)
+}
+
+
+def scene(name: str) -> SceneDef:
+    """Look up a scene by name (UsageError naming the known ones)."""
+    try:
+        return SCENES[name]
+    except KeyError:
+        raise UsageError(f"unknown scene {name!r}; known: {', '.join(SCENES)}") from None
+
+
+def resolve(name: str, preset: str | None = None, overrides=None) -> SceneSpec:
+    """Shortcut: ``scene(name).resolve(preset, overrides)``."""
+    return scene(name).resolve(preset, overrides)

@@ -1,0 +1,99 @@
+"""Declared scene parameters: name, SI default, unit, allowed range, meaning.
+
+Every value a user can set is a :class:`Param`.  Parsing and checking happen here, so a
+bad value fails with one line naming the parameter, the value, the allowed range and the
+unit (:class:`ParameterError`), never deep inside the physics.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+
+class ParameterError(ValueError):
+    """A user-facing input error: the message is one complete line, fit to print as is."""
+
+
+class UsageError(ParameterError):
+    """Unknown scene, preset, engine or option (not a parameter value)."""
+
+
+@dataclass(frozen=True)
+class Param:
+    """One scene parameter.
+
+    kind: ``float`` (lo..hi inclusive, either may be None), ``int``, ``choice`` (one of
+    ``choices``), ``bool`` (on/off).  ``default`` None means "derived" (e.g. ``e_dry``
+    from the material) or "unset" (``St`` when ``v_imp`` is used).
+    """
+
+    name: str
+    default: Any
+    unit: str
+    doc: str
+    kind: str = "float"
+    lo: float | None = None
+    hi: float | None = None
+    choices: tuple[str, ...] = field(default_factory=tuple)
+
+    def allowed(self) -> str:
+        """The allowed range as text, with the unit."""
+        if self.kind == "choice":
+            return "one of " + ", ".join(self.choices)
+        if self.kind == "bool":
+            return "on or off"
+        lo = "-inf" if self.lo is None else f"{self.lo:g}"
+        hi = "inf" if self.hi is None else f"{self.hi:g}"
+        unit = f" {self.unit}" if self.unit and self.unit != "-" else ""
+        return f"{lo} to {hi}{unit}"
+
+    def fail(self, value: Any, why: str = "") -> ParameterError:
+        """Build the one-line error for a bad ``value`` of this parameter."""
+        unit = f" (unit: {self.unit})" if self.unit and self.unit != "-" else ""
+        extra = f"; {why}" if why else ""
+        return ParameterError(
+            f"parameter {self.name}={value!r} is not allowed: expected {self.allowed()}{unit}{extra}"
+        )
+
+    def parse(self, value: Any) -> Any:
+        """Turn a command-line string (or a Python value) into a checked value."""
+        if value is None:
+            return None
+        if self.kind == "bool":
+            if isinstance(value, bool):
+                return value
+            text = str(value).strip().lower()
+            if text in ("on", "true", "1", "yes"):
+                return True
+            if text in ("off", "false", "0", "no"):
+                return False
+            raise self.fail(value)
+        if self.kind == "choice":
+            text = str(value).strip()
+            if text not in self.choices:
+                raise self.fail(value)
+            return text
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            raise self.fail(value, "not a number") from None
+        if not math.isfinite(number):
+            raise self.fail(value, "not a finite number")
+        if self.kind == "int":
+            if number != int(number):
+                raise self.fail(value, "not a whole number")
+            number = int(number)
+        if (self.lo is not None and number < self.lo) or (self.hi is not None and number > self.hi):
+            raise self.fail(value)
+        return number
+
+    def describe(self) -> dict[str, Any]:
+        """A plain record for ``cradle params``."""
+        return {
+            "name": self.name,
+            "default": self.default,
+            "unit": self.unit,
+            "allowed": self.allowed(),
+            "meaning": self.doc,
+        }

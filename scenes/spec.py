@@ -1,0 +1,142 @@
+"""A scene definition (its declared parameters and presets) and a resolved scene spec.
+
+:class:`SceneDef` is the catalog entry; :meth:`SceneDef.resolve` applies a preset and
+``--set NAME=VALUE`` overrides, checks every value and the cross-parameter rules, and
+returns a :class:`SceneSpec`: plain, picklable data that the theory and every engine
+builder consume.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping
+
+from forces.geometry import reduced_mass, reduced_radius
+from forces.materials import MATERIALS, Material
+from scenes.params import Param, ParameterError, UsageError
+
+
+@dataclass(frozen=True)
+class SceneSpec:
+    """A fully resolved scene: ``values`` maps every declared parameter to its value."""
+
+    scene: str
+    values: Mapping[str, Any]
+    preset: str | None = None
+    interactions: tuple[str, ...] = ()
+
+    def __getitem__(self, name: str) -> Any:
+        return self.values[name]
+
+    def get(self, name: str, default: Any = None) -> Any:
+        return self.values.get(name, default)
+
+    # ---- derived quantities (equal spheres) ----
+    @property
+    def material(self) -> Material:
+        return MATERIALS[self.values["material"]]
+
+    @property
+    def radius(self) -> float:
+        return float(self.values["radius"])
+
+    @property
+    def sphere_mass(self) -> float:
+        """M = (4/3) pi R^3 rho (kg)."""
+        return self.material.sphere_mass(self.radius)
+
+    @property
+    def a(self) -> float:
+        """Reduced radius a = R/2 (m)."""
+        return reduced_radius(self.radius, self.radius)
+
+    @property
+    def m(self) -> float:
+        """Reduced mass m = M/2 (kg)."""
+        return reduced_mass(self.sphere_mass, self.sphere_mass)
+
+    @property
+    def e_dry(self) -> float:
+        """Dry restitution: the ``e_dry`` parameter, else the material's (PHYSICS.md 6)."""
+        value = self.values.get("e_dry")
+        return self.material.e_dry if value is None else float(value)
+
+    @property
+    def theta0_rad(self) -> float:
+        return math.radians(float(self.values.get("theta0") or 0.0))
+
+    @property
+    def v_imp(self) -> float:
+        """Impact speed v0 (m/s), from ``v_imp`` or from ``St`` (normal Stokes number for
+        oblique scenes: St_n = m v0 cos(theta0) / (6 pi mu a^2))."""
+        if self.values.get("St") is not None:
+            St = float(self.values["St"])
+            mu = float(self.values["mu"])
+            return St * 6.0 * math.pi * mu * self.a**2 / (self.m * math.cos(self.theta0_rad))
+        return float(self.values["v_imp"])
+
+    def with_values(self, **changes: Any) -> "SceneSpec":
+        """A copy with some values replaced (no re-validation: for sweeps that already
+        checked their axes)."""
+        values = dict(self.values)
+        values.update(changes)
+        if "St" in changes and changes["St"] is not None:
+            values["v_imp"] = None
+        if "v_imp" in changes and changes["v_imp"] is not None:
+            values["St"] = None
+        return SceneSpec(self.scene, values, self.preset, self.interactions)
+
+
+@dataclass(frozen=True)
+class SceneDef:
+    """A named scene: its parameters, presets, the interactions it turns on, and a check
+    of the rules that tie parameters together."""
+
+    name: str
+    doc: str
+    params: tuple[Param, ...]
+    presets: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    interactions: tuple[str, ...] = ()
+    preset_docs: Mapping[str, str] = field(default_factory=dict)
+    check: Callable[[dict], None] | None = None
+
+    def param(self, name: str) -> Param:
+        for p in self.params:
+            if p.name == name:
+                return p
+        raise UsageError(
+            f"unknown parameter {name!r} for scene {self.name}; known: "
+            + ", ".join(p.name for p in self.params)
+        )
+
+    def resolve(self, preset: str | None = None, overrides: Mapping[str, Any] | None = None) -> SceneSpec:
+        """Defaults, then the preset, then overrides; every value parsed and range-checked."""
+        values = {p.name: p.default for p in self.params}
+        if preset is not None:
+            if preset not in self.presets:
+                raise UsageError(
+                    f"unknown preset {preset!r} for scene {self.name}; known: "
+                    + (", ".join(self.presets) or "none")
+                )
+            values.update(self.presets[preset])
+        overrides = dict(overrides or {})
+        for name, raw in overrides.items():
+            values[name] = self.param(name).parse(raw)
+        # choosing St clears a preset's v_imp and vice versa; both set by the user is an error
+        if "St" in overrides and "v_imp" in overrides and overrides["St"] is not None and overrides["v_imp"] is not None:
+            raise ParameterError(
+                f"parameters St={overrides['St']} and v_imp={overrides['v_imp']} are both set: "
+                "give either v_imp (m/s) or St (-), not both"
+            )
+        if "St" in overrides and overrides["St"] is not None:
+            values["v_imp"] = None
+        elif "v_imp" in overrides and overrides["v_imp"] is not None:
+            values["St"] = None
+        for p in self.params:  # presets are checked too
+            if values[p.name] is not None:
+                values[p.name] = p.parse(values[p.name])
+        if values.get("St") is None and "v_imp" in values and values.get("v_imp") is None:
+            raise ParameterError("parameter v_imp is not set: give v_imp (m/s, > 0) or St (-, > 0)")
+        if self.check is not None:
+            self.check(values)
+        return SceneSpec(self.name, values, preset, self.interactions)
