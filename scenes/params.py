@@ -50,11 +50,13 @@ class Param:
 
     def fail(self, value: Any, why: str = "") -> ParameterError:
         """Build the one-line error for a bad ``value`` of this parameter."""
-        unit = f" (unit: {self.unit})" if self.unit and self.unit != "-" else ""
-        extra = f"; {why}" if why else ""
-        return ParameterError(
-            f"parameter {self.name}={value!r} is not allowed: expected {self.allowed()}{unit}{extra}"
-        )
+        extra = f" ({why})" if why else ""
+        if self.kind in ("choice", "bool"):
+            allowed = f"allowed values: {self.allowed()}"
+        else:
+            dimensionless = " (dimensionless)" if self.unit in ("", "-") else ""
+            allowed = f"allowed range {self.allowed()}{dimensionless}"
+        return ParameterError(f"parameter {self.name}={value} is not allowed{extra}: {allowed}")
 
     def parse(self, value: Any) -> Any:
         """Turn a command-line string (or a Python value) into a checked value."""

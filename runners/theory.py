@@ -1,0 +1,44 @@
+"""The reduced-order theory as an engine named ``theory``.
+
+It consumes the same scene spec as the rig engines and returns the same
+:class:`runners.result.RunResult`, so every engine result can be put beside the theory's
+(ARCHITECTURE.md).  One function per scene, each in its own module:
+
+- ``newtons-cradle``: hard-sphere series or the simultaneous 1-D three-body integration
+  of ch. 2 (``runners.theory_newtons``);
+- ``wet-pair``: the closed form of PHYSICS.md section 3 (``runners.theory_wet``);
+- ``stokes-cradle``: the series of binary wet collisions of ch. 3 (``runners.theory_stokes``);
+- ``oblique-pendulum`` / ``oblique-free``: the reduced equations of ch. 5-6
+  (``runners.theory_oblique``).
+"""
+from __future__ import annotations
+
+import importlib
+import time
+
+from runners.result import RunResult
+from scenes.spec import SceneSpec
+
+_THEORIES = {
+    "newtons-cradle": ("runners.theory_newtons", "newtons_cradle_theory"),
+    "wet-pair": ("runners.theory_wet", "wet_pair_theory"),
+    "stokes-cradle": ("runners.theory_stokes", "stokes_cradle_theory"),
+    "oblique-pendulum": ("runners.theory_oblique", "oblique_theory"),
+    "oblique-free": ("runners.theory_oblique", "oblique_theory"),
+}
+
+
+def theory_function(scene: str):
+    """The theory function for a scene name."""
+    module, name = _THEORIES[scene]
+    return getattr(importlib.import_module(module), name)
+
+
+def run_theory(spec: SceneSpec) -> RunResult:
+    """Run the reduced-order theory for ``spec``; fills in wall_s and interactions."""
+    start = time.perf_counter()
+    result = theory_function(spec.scene)(spec)
+    result.wall_s = result.wall_s or (time.perf_counter() - start)
+    if not result.interactions:
+        result.interactions = list(spec.interactions)
+    return result

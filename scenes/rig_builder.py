@@ -1,0 +1,258 @@
+"""Scene spec -> rig geometry (bodies, strings, initial state) for the five scenes.
+
+Conventions are those of :mod:`scenes.rig`: x along the cradle / impact direction, z up,
+``sphere_1`` the striker.  Every string joins a fixed pivot to the *centre* of its sphere,
+so it exerts no torque on the sphere (a pendulum bob that does not rotate with the swing,
+as for a sphere hung by a thread through its centre in the limit of a thin thread).
+
+Cradles and the wet pair (ch. 2.3, 3.3; PHYSICS.md section 6)
+--------------------------------------------------------------
+Each sphere hangs on a V of two strings, ``string_<i>a`` from the pivot at y = -s and
+``string_<i>b`` from y = +s, s = 0.165 m (pivots 33 cm apart).  Both have the rest length
+``string_length`` L (pivot to sphere centre) and stiffness ``string_stiffness`` k.  The
+centre then moves on a circle of radius h = sqrt(d^2 - s^2) about the pivot axis (d the
+stretched string length), which keeps the motion in the x-z plane; h is the effective
+pendulum length ``L_eff`` (period 2 pi sqrt(h/g) for small swings).
+
+*Static stretch.*  With two strings each of tension T = k (d - L) and the radial load F on
+the sphere (F = M g at rest, M g cos(phi) released at rest at angle phi, M g + M v^2/h at the
+bottom moving at v), the balance along the pendulum radius is ``2 T h/d = F``; it is solved
+for d and every sphere is placed at that stretch, so the stiff strings (vertical mode
+period about 35 ms for the default rig) do not ring at the start.
+
+*Targets.*  The real wet rig spaces the pivots 2.9 cm apart and the liquid bridge pulls the
+targets together (strings tilt ~0.1 deg).  We leave the bridge force out of the engine
+(Ca >> 1: the bridge is negligible beside the viscous film force during the impact) and
+instead place the target pivots directly above the target centres at the requested gaps
+(``x0_23`` for the Stokes cradle, ``gap_23`` for Newton's cradle), so the targets hang at
+rest exactly there.
+
+*Striker.*  Its pivots are placed so that at the bottom of its arc the striker is at the
+first-contact gap from sphere 2 (``x0_12``; 0 for the dry cradle; ``x0`` for the wet pair):
+first film contact then happens exactly at the bottom, where the string is vertical and the
+speed is the largest, so there is no offset of film contact from the bottom to correct and
+the line of centres is along x.  The striker's pivots are raised by the extra stretch its
+strings take at the bottom when moving at v_imp (centripetal load M v^2/h, about 5 um at
+0.4 m/s), so at first contact its centre is at the targets' height, z = 0.
+
+*Release.*  ``start='release'``: the striker starts from rest at the angle phi for which it
+reaches the bottom at v_imp.  The textbook relation is v_imp = sqrt(2 g L_eff (1 - cos phi))
+(PHYSICS.md 6); we solve the energy balance including the change of stretch (quasi-static:
+the string mode is ~60x faster than the swing) ``M g (z_release - z_bottom) +
+k (e_release^2 - e_bottom^2) = M v_imp^2 / 2`` (two strings, each 1/2 k e^2), and report both
+angles in ``meta``.  ``start='contact'``: the striker is at the bottom, at the contact gap,
+moving at v_imp along +x, at its moving-stretch.
+
+Oblique pendulum (ch. 5.3)
+--------------------------
+One string per sphere from a plate at height h above the spheres.  The striker's pivot is at
+the plate centre, above the origin; the target's pivot is above the target's rest centre,
+which is at distance 2R + x0 from the striker's bottom position in the direction
+(cos theta0, sin theta0, 0).  PHYSICS.md 6 says the target hangs "one diameter away"; we use
+2R + x0 (one diameter plus the film) so first film contact happens exactly at the bottom of
+the striker's arc with the line of centres at theta0 to the velocity (the source's x0 is the
+film at first contact).  ``strings`` off: no strings and no gravity, the striker at film
+contact moving at v_imp.
+
+Free scenes
+-----------
+``oblique-free`` and ``wet-pair`` with ``strings`` off: no strings, no gravity; the striker at
+the origin moving at v_imp along +x, the target at rest at centre distance 2R + x0 in the
+direction (cos theta0, sin theta0, 0) (theta0 = 0 for the wet pair).  ``start`` does not apply
+(there is no arc to release from): ``meta['start']`` records ``'contact'``.
+"""
+from __future__ import annotations
+
+import math
+
+from scipy.optimize import brentq
+from scipy.special import ellipk
+
+from scenes.params import ParameterError
+from scenes.rig import Rig, SphereBody, StringSpec
+from scenes.spec import SceneSpec
+
+G = 9.81  #: gravitational acceleration (m/s^2), the value Rig uses
+PIVOT_HALF_SPACING = 0.165  #: half the 33 cm spacing of a V's two pivots (m), ch. 3.3
+
+
+# ---------------------------------------------------------------- string statics
+def stretched_length(L: float, k: float, n: int, s: float, load: float) -> float:
+    """Stretched length d of each of ``n`` identical strings (rest length L, stiffness k,
+    pivots at +-s from the plane of swing; n = 1 with s = 0 for a single string) carrying a
+    radial load ``load`` (N) on the sphere: solves ``n k (d - L) h/d = load`` with
+    h = sqrt(d^2 - s^2).  Returns d (m)."""
+    if load <= 0.0:
+        return L
+    if s == 0.0:
+        return L + load / (n * k)
+
+    def f(d):
+        return n * k * (d - L) * math.sqrt(d * d - s * s) / d - load
+
+    hi = L + load / (n * k) * (L / math.sqrt(L * L - s * s)) * 2.0 + 1e-12
+    while f(hi) < 0.0:
+        hi = L + 2.0 * (hi - L)
+    return brentq(f, L, hi, xtol=1e-15, rtol=1e-15, maxiter=200)
+
+
+def arm(d: float, s: float) -> float:
+    """Pendulum arm h = sqrt(d^2 - s^2): distance of the centre from the pivot axis (m)."""
+    return math.sqrt(d * d - s * s)
+
+
+def release_angle(L, k, n, s, M, g, v):
+    """Release angle phi (rad) from rest that gives speed v at the bottom, with the string
+    stretch following the radial load quasi-statically (see the module docstring).
+    Returns (phi, d_release, d_bottom)."""
+    d_b = _moving_length(L, k, n, s, M, g, v)
+    h_b = arm(d_b, s)
+    e_b = d_b - L
+
+    def residual(phi):
+        d_r = stretched_length(L, k, n, s, M * g * math.cos(phi))
+        h_r = arm(d_r, s)
+        e_r = d_r - L
+        drop = h_b - h_r * math.cos(phi)  # z_release - z_bottom
+        return M * g * drop + n * 0.5 * k * (e_r * e_r - e_b * e_b) - 0.5 * M * v * v
+
+    if residual(math.pi / 2) < 0.0:
+        raise ParameterError(
+            f"parameter v_imp={v:g} is not allowed: a release from the horizontal reaches only "
+            f"{math.sqrt(2 * g * h_b):.3g} m/s on {L:g} m strings (allowed: below that, unit: m/s)"
+        )
+    phi = brentq(residual, 0.0, math.pi / 2, xtol=1e-15, rtol=1e-15, maxiter=200)
+    return phi, stretched_length(L, k, n, s, M * g * math.cos(phi)), d_b
+
+
+def _moving_length(L, k, n, s, M, g, v):
+    """Stretched length at the bottom moving at v: load M g + M v^2/h(d), solved by
+    fixed-point iteration (the centripetal part is a ~1% correction)."""
+    d = stretched_length(L, k, n, s, M * g)
+    for _ in range(50):
+        d_new = stretched_length(L, k, n, s, M * g + M * v * v / arm(d, s))
+        if abs(d_new - d) < 1e-16:
+            break
+        d = d_new
+    return d_new
+
+
+# ---------------------------------------------------------------- builders
+def _pendulum_rig(spec: SceneSpec, name: str, x_rest: list[float], y_rest: list[float],
+                  n_str: int, s: float) -> Rig:
+    """Spheres hanging at (x_rest[i], y_rest[i], 0), striker (index 0) at the bottom of
+    its arc at x_rest[0]; n_str strings per sphere (2 = V, 1 = single)."""
+    R, M = spec.radius, spec.sphere_mass
+    L, k = float(spec["string_length"]), float(spec["string_stiffness"])
+    v = spec.v_imp
+    start = spec["start"]
+    if L <= 1.01 * s:
+        raise ParameterError(
+            f"parameter string_length={L:g} is not allowed: the V's pivots are {2 * s:g} m apart, "
+            f"so it must exceed {1.01 * s:.4g} m (unit: m)"
+        )
+    d_static = stretched_length(L, k, n_str, s, M * G)
+    h_static = arm(d_static, s)
+    d_move = _moving_length(L, k, n_str, s, M, G, v)
+    h_move = arm(d_move, s)
+    phi_simple = math.acos(1.0 - v * v / (2.0 * G * h_static))
+    z_piv = [h_move] + [h_static] * (len(x_rest) - 1)
+
+    if start == "release":
+        phi, d_rel, _ = release_angle(L, k, n_str, s, M, G, v)
+        h_rel = arm(d_rel, s)
+        p1 = (x_rest[0] - h_rel * math.sin(phi), y_rest[0], z_piv[0] - h_rel * math.cos(phi))
+        v1 = (0.0, 0.0, 0.0)
+    else:
+        phi = 0.0
+        p1 = (x_rest[0], y_rest[0], 0.0)
+        v1 = (v, 0.0, 0.0)
+    spheres = [SphereBody("sphere_1", R, M, p1, v1)]
+    for i in range(1, len(x_rest)):
+        spheres.append(SphereBody(f"sphere_{i + 1}", R, M, (x_rest[i], y_rest[i], 0.0)))
+    strings = []
+    for i in range(len(x_rest)):
+        if n_str == 2:
+            for tag, ys in (("a", -s), ("b", s)):
+                strings.append(StringSpec(f"string_{i + 1}{tag}", i, (x_rest[i], y_rest[i] + ys, z_piv[i]), L, k))
+        else:
+            strings.append(StringSpec(f"string_{i + 1}", i, (x_rest[i], y_rest[i], z_piv[i]), L, k))
+    n = len(x_rest)
+    pairs = ((0, 1),) if n == 2 else ((0, 1), (1, 2))
+    quarter = math.sqrt(h_static / G) * ellipk(math.sin(phi / 2) ** 2) if start == "release" else 0.0
+    meta = {
+        "start": start,
+        "v_imp": v,
+        "L_eff": h_static,
+        "L_eff_striker_at_impact": h_move,
+        "static_stretch": d_static - L,
+        "static_tension": k * (d_static - L),
+        "impact_stretch": d_move - L,
+        "release_angle": phi,
+        "release_angle_deg": math.degrees(phi),
+        "release_angle_textbook": phi_simple if start == "release" else 0.0,
+        "t_first_contact": quarter,
+        "pivot_x": tuple(x_rest),
+        "pivot_z": tuple(z_piv),
+        "pivot_half_spacing": s if n_str == 2 else 0.0,
+        "strings_per_sphere": n_str,
+        "pendulum_period": 2.0 * math.pi * math.sqrt(h_static / G),
+        "vertical_period": 2.0 * math.pi / math.sqrt(n_str * k * (h_static / d_static) ** 2 / M),
+    }
+    return Rig(name, tuple(spheres), tuple(strings), pairs, (0.0, 0.0, -G), meta)
+
+
+def _free_rig(spec: SceneSpec, name: str, x0: float, theta0: float) -> Rig:
+    R, M, v = spec.radius, spec.sphere_mass, spec.v_imp
+    D = 2.0 * R + x0
+    spheres = (
+        SphereBody("sphere_1", R, M, (0.0, 0.0, 0.0), (v, 0.0, 0.0)),
+        SphereBody("sphere_2", R, M, (D * math.cos(theta0), D * math.sin(theta0), 0.0)),
+    )
+    meta = {"start": "contact", "v_imp": v, "theta0": theta0, "centre_distance": D, "t_first_contact": 0.0}
+    return Rig(name, spheres, (), ((0, 1),), (0.0, 0.0, 0.0), meta)
+
+
+def rig_from_spec(spec: SceneSpec) -> Rig:
+    """Build the :class:`~scenes.rig.Rig` of a resolved scene spec (see the module
+    docstring for each scene's geometry).  ``meta['contact_gaps']`` maps each pair to its
+    surface gap at first film contact (m)."""
+    R = spec.radius
+    sc = spec.scene
+    if sc == "newtons-cradle":
+        g23 = float(spec["gap_23"])
+        xs = [0.0, 2 * R, 4 * R + g23]
+        rig = _pendulum_rig(spec, sc, xs, [0.0] * 3, 2, PIVOT_HALF_SPACING)
+        gaps = {(0, 1): 0.0, (1, 2): g23}
+    elif sc == "stokes-cradle":
+        x12, x23 = float(spec["x0_12"]), float(spec["x0_23"])
+        xs = [0.0, 2 * R + x12, 4 * R + x12 + x23]
+        rig = _pendulum_rig(spec, sc, xs, [0.0] * 3, 2, PIVOT_HALF_SPACING)
+        gaps = {(0, 1): x12, (1, 2): x23}
+    elif sc == "wet-pair":
+        x0 = float(spec["x0"])
+        if spec["strings"]:
+            rig = _pendulum_rig(spec, sc, [0.0, 2 * R + x0], [0.0, 0.0], 2, PIVOT_HALF_SPACING)
+        else:
+            rig = _free_rig(spec, sc, x0, 0.0)
+        gaps = {(0, 1): x0}
+    elif sc == "oblique-pendulum":
+        x0, th = float(spec["x0"]), spec.theta0_rad
+        if spec["strings"]:
+            D = 2 * R + x0
+            rig = _pendulum_rig(spec, sc, [0.0, D * math.cos(th)], [0.0, D * math.sin(th)], 1, 0.0)
+            rig.meta["theta0"] = th
+            rig.meta["centre_distance"] = D
+        else:
+            rig = _free_rig(spec, sc, x0, th)
+        gaps = {(0, 1): x0}
+    elif sc == "oblique-free":
+        rig = _free_rig(spec, sc, float(spec["x0"]), spec.theta0_rad)
+        gaps = {(0, 1): float(spec["x0"])}
+    else:
+        raise ParameterError(f"parameter scene={sc!r} is not allowed: no rig builder for it "
+                             "(allowed: newtons-cradle, stokes-cradle, wet-pair, oblique-pendulum, oblique-free; unit: -)")
+    rig.meta["contact_gaps"] = gaps
+    rig.meta["scene"] = sc
+    rig.meta["preset"] = spec.preset
+    return rig
