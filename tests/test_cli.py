@@ -1,0 +1,49 @@
+"""The ``cradle`` command line, run as a user runs it (a subprocess)."""
+import json
+import subprocess
+import sys
+
+import pytest
+
+
+def cradle(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "runners.cli", *args], capture_output=True, text=True, cwd=cwd)
+
+
+def test_scenes_and_params_list_everything():
+    out = cradle("scenes")
+    assert out.returncode == 0
+    for name in ("newtons-cradle", "stokes-cradle", "wet-pair", "oblique-pendulum", "oblique-free"):
+        assert name in out.stdout
+    out = cradle("params", "stokes-cradle")
+    assert out.returncode == 0
+    for token in ("x0_12", "Pa s", "hmu_cs_tk", "5.5e+08"):
+        assert token in out.stdout
+
+
+@pytest.mark.parametrize("args,needle", [
+    (("run", "nope"), "unknown scene"),
+    (("run", "wet-pair", "--preset", "nope"), "unknown preset"),
+    (("run", "wet-pair", "--set", "nope=1"), "unknown parameter"),
+    (("run", "wet-pair", "--set", "mu=-1"), "mu=-1"),
+    (("run", "wet-pair", "--set", "x0=1e-7"), "x_b"),
+    (("run", "wet-pair", "--set", "St=1", "--set", "v_imp=0.1"), "not both"),
+    (("run", "newtons-cradle", "--set", "law=foo"), "law=foo"),
+    (("run", "wet-pair", "--engine", "nope"), "unknown engine"),
+    (("params", "nope"), "unknown scene"),
+])
+def test_bad_input_is_one_line_and_nonzero(args, needle):
+    out = cradle(*args)
+    assert out.returncode == 2
+    assert needle in out.stderr
+    assert "Traceback" not in out.stderr and out.stderr.strip().count("\n") == 0
+
+
+def test_run_json_is_exactly_one_object():
+    out = cradle("run", "wet-pair", "--preset", "fig6.2", "--json")
+    assert out.returncode == 0, out.stderr
+    record = json.loads(out.stdout)
+    for key in ("scene", "engine", "outcome", "numbers", "velocities", "restitution", "wall_s"):
+        assert key in record
+    assert record["engine"] == "theory" and record["outcome"] in ("stick", "bounce")
+    assert {"St", "Ca", "Re"} <= set(record["numbers"])

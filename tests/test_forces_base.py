@@ -1,0 +1,113 @@
+"""Closed-form checks of the base pair kernels (PHYSICS.md sections 1, 3, 5)."""
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from forces import capillary, geometry, lubrication, rebound
+
+
+def test_lubrication_integral_matches_quadrature():
+    """I(x1, x2; X) is the integral of (1/x)(1 - x/X)^2 (PHYSICS.md section 3).
+    quad is accurate to ~1e-12 relative on this smooth integrand; 1e-9 leaves margin."""
+    X = 420e-6
+    for x1, x2 in [(1e-6, 420e-6), (5e-6, 200e-6), (1e-7, 1e-6)]:
+        ref, _ = quad(lambda x: (1.0 / x) * (1.0 - x / X) ** 2, x1, x2, limit=200, epsrel=1e-13)
+        assert lubrication.lubrication_integral(x1, x2, X) == pytest.approx(ref, rel=1e-9)
+
+
+def test_lubrication_force_signs_and_film_end():
+    """F_L opposes relative normal motion and vanishes at the film end x_max."""
+    mu, a, X = 12.0, 6.35e-3, 400e-6
+    assert lubrication.normal_force(mu, a, 0.1, 50e-6, X) > 0  # approach: pushes apart
+    assert lubrication.normal_force(mu, a, -0.1, 50e-6, X) < 0  # rebound: pulls together
+    assert lubrication.normal_force(mu, a, 0.1, X, X) == 0.0
+    assert lubrication.normal_force(mu, a, 0.1, 2 * X, X) == 0.0  # no regrowth past x_max
+
+
+def test_exact_decay_force_is_exact_and_stable():
+    """The equivalent force reproduces v exp(-c dt/m) exactly, never reverses v even at
+    c dt/m = 1e6 (far past the explicit limit), and tends to c v for small steps."""
+    m, v, c = 0.034, 0.2, 50.0
+    for ratio in (1e-6, 0.1, 1.0, 10.0, 1e6):
+        dt = ratio * m / c
+        F = lubrication.exact_decay_force(c, v, m, dt)
+        v_new = v - F * dt / m
+        # round-off of v - F dt/m is a few ulps of v itself
+        assert v_new == pytest.approx(v * math.exp(-ratio), rel=1e-12, abs=1e-15 * v)
+        assert 0.0 <= v_new <= v
+    dt = 1e-9 * m / c
+    assert lubrication.exact_decay_force(c, v, m, dt) == pytest.approx(c * v, rel=1e-8)
+
+
+def test_glass_transition_gap_is_the_pressure_root():
+    """p0(x_gt) = p_gt for the exact form (eq. 3.4 at r = 0); the small-gap form is its
+    X -> infinity limit."""
+    mu, a, v, X, p_gt = 12.0, 6.35e-3, 0.3, 412e-6, 5.5e8
+    x_gt = rebound.glass_transition_gap(mu, a, v, X, p_gt)
+    assert lubrication.axis_pressure(mu, a, v, x_gt, X) == pytest.approx(p_gt, rel=1e-12)
+    small = rebound.glass_transition_gap(mu, a, v, 1e9, p_gt, form="small_gap")
+    assert rebound.glass_transition_gap(mu, a, v, 1e3, p_gt) == pytest.approx(small, rel=1e-9)
+    assert rebound.glass_transition_gap(mu, a, -0.1, X, p_gt) == 0.0
+
+
+def test_elastohydrodynamic_gap_scaling():
+    """x_r ~ (mu v)^(2/5) a^(3/5) / E^(2/5) (eq. 5.14): check the exponents numerically."""
+    base = rebound.elastohydrodynamic_gap(12.0, 6.35e-3, 0.1, 2.03e11, 0.28)
+    assert rebound.elastohydrodynamic_gap(12.0, 6.35e-3, 0.2, 2.03e11, 0.28) / base == pytest.approx(2**0.4)
+    assert rebound.elastohydrodynamic_gap(12.0, 2 * 6.35e-3, 0.1, 2.03e11, 0.28) / base == pytest.approx(2**0.6)
+    assert rebound.elastohydrodynamic_gap(12.0, 6.35e-3, 0.1, 2 * 2.03e11, 0.28) / base == pytest.approx(2**-0.4)
+    # about 3.6 um for the Fig 6.2 pendulum at 0.1 m/s: below x_gt there, above x_b = 1 um
+    assert 1e-6 < base < 1e-5
+
+
+def test_rebound_gap_takes_the_largest():
+    x, crit = rebound.rebound_gap(12.0, 6.35e-3, 0.1, 420e-6, 12e6, 1e-6, E=2.03e11, nu=0.28)
+    assert crit == "glass_transition"
+    x, crit = rebound.rebound_gap(12.0, 6.35e-3, 1e-6, 420e-6, 1e12, 1e-6)
+    assert crit == "roughness" and x == 1e-6
+
+
+def test_film_state_transitions():
+    S = rebound.FilmState
+    assert rebound.next_film_state(S.APPROACH, 5e-6, 0.1, 6e-6, 1e-4) is S.REBOUND
+    assert rebound.next_film_state(S.REBOUND, 2e-4, -0.1, 6e-6, 1e-4) is S.SEPARATED
+    assert rebound.next_film_state(S.REBOUND, 5e-5, 0.0, 6e-6, 1e-4) is S.AGGLOMERATED
+    assert rebound.next_film_state(S.SEPARATED, 5e-5, 0.1, 6e-6, 1e-4) is S.APPROACH
+
+
+def test_capillary_force_limits():
+    """A vanishing bridge at contact gives F_c -> 2 pi R sigma (Mikami's normalisation,
+    PHYSICS.md section 5 [fix]); rupture at R V*^(1/3) = 46.4 um for Fig 6.3."""
+    a, sigma = 50e-6, 0.025
+    assert capillary.rupture_distance(a, 0.1) == pytest.approx(46.4e-6, rel=1e-3)
+    A, B, C = capillary.mikami_coefficients(0.1)
+    F0 = capillary.bridge_force(0.0, a, sigma, 0.1)
+    assert F0 == pytest.approx(2 * math.pi * a * sigma * (math.exp(B) + C))
+    # exp(B) + C is close to 1.8 for V* = 0.1: the force is ~ 2 pi R sigma within 15%
+    assert F0 / (2 * math.pi * (2 * a) * sigma) == pytest.approx(1.0, abs=0.15)
+    assert capillary.bridge_force(47e-6, a, sigma, 0.1) == 0.0
+    assert capillary.bridge_force(1e-6, a, sigma, 0.1) < F0  # decays with the gap
+
+
+def test_pair_kinematics_scalar_matches_batch_and_definitions():
+    rng = np.random.default_rng(1)
+    ri, rj, ui, uj, wi, wj = (rng.normal(size=3) for _ in range(6))
+    rj = ri + np.array([0.03, 0.001, -0.002])
+    x, n, v_n, u_t = geometry.pair_kinematics(ri, rj, ui, uj, wi, wj, 0.0127, 0.0127)
+    xb, nb, vb, utb = geometry.pair_kinematics_batch(ri[None], rj[None], ui[None], uj[None], wi[None], wj[None], 0.0127, 0.0127)
+    assert x == pytest.approx(xb[0]) and v_n == pytest.approx(vb[0])
+    np.testing.assert_allclose(u_t, utb[0], rtol=1e-12, atol=1e-15)
+    assert x == pytest.approx(np.linalg.norm(rj - ri) - 0.0254)
+    assert v_n == pytest.approx(-np.dot(uj - ui, np.array(n)))
+    assert abs(np.dot(u_t, n)) < 1e-12
+    # pure doublet spin about z with sphere spins equal gives u_t = 4a (omega - xi) magnitude
+    R = 0.0127
+    a = R / 2
+    omega, xi = 3.0, 1.0
+    ri = np.array([-(R), 0, 0]); rj = np.array([R, 0, 0])
+    ui = np.array([0, -omega * R, 0]); uj = np.array([0, omega * R, 0])
+    w = np.array([0, 0, xi])
+    _, _, _, u_t = geometry.pair_kinematics(ri, rj, ui, uj, w, w, R, R)
+    assert np.linalg.norm(u_t) == pytest.approx(4 * a * (omega - xi))
