@@ -8,7 +8,9 @@ C corrected **[fix]**:
     C = 0.0042 ln V* + 0.078,   V* = V / R^3,  R = 2a.
 
 The source's printed form 4 pi a sigma exp(...) + C is offered as ``published=True`` so
-its figures can be reproduced (PHYSICS.md section 5, "published-factor variant").
+its figures can be reproduced (PHYSICS.md section 5, "published-factor variant"): the printed
+prefactor 4 pi a sigma with C inside the bracket (C is dimensionless; outside it would be a
+force of ~0.07 N).
 Rupture (Lian et al., eq. 1.5, phi = 0): x_rupture = 2a V*^(1/3) = R V*^(1/3).
 """
 from __future__ import annotations
@@ -29,11 +31,13 @@ def mikami_coefficients(volume_star, contact_angle=0.0):
 def bridge_force(x, a, sigma, volume_star, contact_angle=0.0, published=False):
     """Attractive capillary force F_c (N, positive pulls the spheres together) at surface
     gap x (m) for reduced radius a (m), surface tension sigma (N/m).  Zero beyond the
-    rupture distance.  ``published`` selects the source's printed 4 pi a sigma exp(..) + C."""
+    rupture distance.  ``published`` selects the source's printed prefactor, 4 pi a sigma (exp(..) + C)."""
     A, B, C = mikami_coefficients(volume_star, contact_angle)
     x = np.clip(np.asarray(x, dtype=float), 0.0, None)
     if published:
-        force = 4.0 * np.pi * a * sigma * np.exp(A * x / (2.0 * a) + B) + C
+        # printed prefactor 4 pi a sigma (twice Mikami's), with the dimensionless C kept
+        # inside the bracket: adding C (~0.07) as newtons outside would swamp the ~1e-5 N force
+        force = 4.0 * np.pi * a * sigma * (np.exp(A * x / (2.0 * a) + B) + C)
     else:
         force = 2.0 * np.pi * a * sigma * (np.exp(A * x / (2.0 * a) + B) + C)
     return np.where(x <= rupture_distance(a, volume_star), force, 0.0)

@@ -30,7 +30,8 @@ since h'(x) = (increasing in x) - (positive, decreasing in x) because v(x) incre
 v'(x) = K (1-x/X)^2 / x decreases with x.  h > 0 where v = 0, so a convex h has either no
 root or two; the one met first on approach is the larger.  We find the minimum of h by
 bisection on the monotone h', then the root on the increasing branch [x_min, x0] by
-bisection on the monotone h.  Everything is plain numpy over the speed array.
+Newton from x0 (monotone, no overshoot on a convex function).  Everything is plain numpy
+over the speed array (~2e5 collisions per CPU second; tests/test_wet_pair_theory.py).
 
 General masses: ``m`` may be an array broadcasting with ``v0`` (the Stokes's cradle's
 rigid-agglomerate reading needs pairs of unequal bodies); every other parameter is a scalar.
@@ -49,7 +50,8 @@ from scenes.params import ParameterError
 CRITERIA = ("none", "glass_transition", "elastohydrodynamic", "roughness")
 NONE, GLASS, ELASTO, ROUGH = range(4)
 
-_BISECT = 60  # bisection steps in ln x: bracket <= ln(1e12) = 27.6 -> 27.6 / 2^60 ~ 2e-17
+_BISECT_MIN = 36  # bisection steps in ln x for the minimum: 27.6 / 2^36 = 4e-10 (enters h as its square)
+_NEWTON = 80  # Newton cap: quadratic convergence in ~5-8 steps, linear (halving) at a double root
 
 
 @dataclass
@@ -83,13 +85,12 @@ class WetNormalOutcome:
         return np.asarray(CRITERIA, dtype=object)[self.criterion]
 
 
-def _check(name, value, lo, unit, strict=True):
+def _check(name, value, lo, unit, allow_inf=False):
     value = float(value)
-    bad = not np.isfinite(value) and value != np.inf
-    if bad or (value <= lo if strict else value < lo):
-        raise ParameterError(
-            f"parameter {name}={value!r} is not allowed: expected {'>' if strict else '>='} {lo:g} {unit}".rstrip()
-        )
+    bad = np.isnan(value) or (np.isinf(value) and not (allow_inf and value > 0))
+    if bad or value <= lo:
+        raise ParameterError(f"parameter {name}={value!r} is not allowed: expected > {lo:g} {unit}"
+                             + (" (inf allowed)" if allow_inf else ""))
     return value
 
 
@@ -103,7 +104,9 @@ def _convex_largest_root(h, hp, x0, shape):
 
     h(x0) <= 0 -> x0 (criterion met at first contact).  Otherwise: hp(x0) <= 0 means h is
     decreasing up to x0 and has no root; else locate the minimum x_min (hp = 0, bisection
-    in ln x), and if h(x_min) <= 0 bisect h on [x_min, x0] where it is increasing.
+    in ln x: hp is increasing), and where h(x_min) <= 0 run Newton from x0 - on the
+    increasing branch of a convex function, Newton from the right of the root decreases
+    monotonically to it and never overshoots (the tangent lies below h).
     """
     root = np.full(shape, np.nan)
     idx = np.arange(int(np.prod(shape))).reshape(shape)
@@ -116,24 +119,31 @@ def _convex_largest_root(h, hp, x0, shape):
     sel = idx[todo]
     lo = np.full(sel.shape, np.log(x0 * 1e-12))
     hi = np.full(sel.shape, np.log(x0))
-    for _ in range(_BISECT):  # hp increasing: hp(lo) < 0 < hp(hi)
+    for _ in range(_BISECT_MIN):  # hp increasing: hp(lo) < 0 < hp(hi)
         mid = 0.5 * (lo + hi)
         neg = hp(np.exp(mid), sel) < 0.0
         lo = np.where(neg, mid, lo)
         hi = np.where(neg, hi, mid)
     x_min = np.exp(0.5 * (lo + hi))
+    # an error d in x_min changes h(x_min) by O(d^2) only (hp = 0 there): the existence
+    # test is as sharp as the tolerance of the root itself
     has = h(x_min, sel) <= 0.0
     sel = sel[has]
     if sel.size == 0:
         return root
-    lo = np.log(x_min[has])
-    hi = np.full(sel.shape, np.log(x0))
-    for _ in range(_BISECT):  # h increasing on [x_min, x0]: h(lo) <= 0 < h(hi)
-        mid = 0.5 * (lo + hi)
-        neg = h(np.exp(mid), sel) <= 0.0
-        lo = np.where(neg, mid, lo)
-        hi = np.where(neg, hi, mid)
-    root.flat[sel] = np.exp(hi)  # the upper end: h(x) <= 0 just below it, p0 ~ p_gt there
+    x = np.full(sel.shape, float(x0))
+    x_floor = x_min[has]
+    active = np.arange(sel.size)
+    for _ in range(_NEWTON):
+        xa, sa = x[active], sel[active]
+        step = h(xa, sa) / hp(xa, sa)
+        new = np.maximum(xa - step, x_floor[active])  # the floor only guards round-off
+        x[active] = new
+        keep = np.abs(step) > 1e-14 * new
+        active = active[keep]
+        if active.size == 0:
+            break
+    root.flat[sel] = x
     return root
 
 
@@ -161,7 +171,7 @@ def wet_normal_collision(
     mu (Pa s) viscosity; a (m) reduced radius; m (kg) reduced mass (scalar or broadcasting
     with v0); x0 (m) gap at first film contact; x_max (m) film thickness in eq. 3.3/3.4
     (default x0; np.inf = immersed spheres); x_f (m) where the rebound leg ends (default
-    x_max; resistance stops at x_max anyway); e_dry (-) dry restitution at rebound;
+    x_max, or x0 when x_max is infinite; resistance stops at x_max anyway); e_dry (-) dry restitution at rebound;
     x_b (m) roughness; p_gt (Pa) glass-transition pressure (None: criterion off);
     E (Pa), nu (-) for the elastohydrodynamic length (None: off); x_gt_form 'exact'
     (eq. 3.10, default) or 'small_gap' (ch. 6); rebound_speed 'current' (criteria with the
@@ -177,10 +187,13 @@ def wet_normal_collision(
     a = _check("a", a, 0.0, "m")
     x0 = _check("x0", x0, 0.0, "m")
     x_b = _check("x_b", x_b, 0.0, "m")
-    x_max = x0 if x_max is None else _check("x_max", x_max, 0.0, "m")
+    x_max = x0 if x_max is None else _check("x_max", x_max, 0.0, "m", allow_inf=True)
     if x_max < x0:
         raise ParameterError(f"parameter x_max={x_max!r} is not allowed: expected >= x0={x0:g} m")
-    x_f = x_max if x_f is None else _check("x_f", x_f, 0.0, "m")
+    if x_f is None:  # the film's end; immersed spheres (x_max = inf) separate back at x0
+        x_f = x_max if np.isfinite(x_max) else x0
+    else:
+        x_f = _check("x_f", x_f, 0.0, "m")
     e_dry = float(e_dry)
     if not 0.0 <= e_dry <= 1.0:
         raise ParameterError(f"parameter e_dry={e_dry!r} is not allowed: expected 0 to 1 (-)")

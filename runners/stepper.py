@@ -21,6 +21,12 @@ class BodyState:
     angular_velocities: list
 
 
+class EngineUnstable(RuntimeError):
+    """The engine's integration blew up (NaN/Inf/huge values, or the engine reset its
+    state); the message says where and why.  Usual cures: a smaller dt, or an injected
+    force law that is stable at this dt."""
+
+
 class Stepper(Protocol):
     """Engine back-end.  ``forces`` and ``torques`` are sequences of N 3-tuples (N, N m),
     applied at each sphere's centre of mass and held over the next ``step``."""

@@ -19,15 +19,24 @@ Model:
 - the Euler (semi-implicit) integrator: RK4 would hold ``xfrc_applied`` fixed over its four
   stages while the state moves, which gives wrong answers for state-dependent injected forces;
 - zero damping everywhere (joints, tendons, no fluid model: density = viscosity = 0);
+- units: SI, except for tiny spheres.  MuJoCo refuses bodies whose mass or inertia is below
+  mjMINVAL = 1e-15 (the glass beads of Fig. 6.3, R = 100 um, have I = 4.2e-17 kg m^2), so
+  :func:`model_units` picks a length unit l_u and mass unit m_u (powers of ten, time stays
+  in s) that bring R and M to order one; the model then holds x/l_u, M/m_u, I/(m_u l_u^2),
+  g/l_u, k/m_u, and the stepper converts forces F/(m_u l_u), torques T/(m_u l_u^2),
+  positions and velocities back and forth.  The units are stated in a comment at the top
+  of the MJCF;
 - keyframe ``start`` holds the rig's initial positions and velocities (free-joint angular
   velocities are body-frame in qvel; the initial orientation is the identity, so they equal
   the world-frame ones here).
 """
 from __future__ import annotations
 
+import math
+from dataclasses import replace
 from xml.sax.saxutils import escape
 
-from scenes.rig import Rig
+from scenes.rig import Rig, SphereBody, StringSpec
 
 DEFAULT_TIMESTEP = 1e-4  #: s; the steppers set the timestep on every step anyway
 
@@ -40,12 +49,28 @@ def _v(v) -> str:
     return " ".join(_f(c) for c in v)
 
 
+def model_units(rig: Rig) -> tuple[float, float]:
+    """(length unit, mass unit) of the MuJoCo model, in m and kg: (1, 1) unless the smallest
+    sphere's inertia is below 1e-9 kg m^2 (far above mjMINVAL = 1e-15), then the powers of
+    ten just below the smallest radius and mass."""
+    small = min(rig.spheres, key=lambda s: s.inertia)
+    if small.inertia >= 1e-9:
+        return 1.0, 1.0
+    R = min(s.radius for s in rig.spheres)
+    M = min(s.mass for s in rig.spheres)
+    return 10.0 ** math.floor(math.log10(R)), 10.0 ** math.floor(math.log10(M))
+
+
 def mjcf_from_rig(rig: Rig, native_contacts: bool = False, timestep: float = DEFAULT_TIMESTEP) -> str:
-    """MJCF text for ``rig`` (see the module docstring)."""
+    """MJCF text for ``rig`` (see the module docstring), in the units of :func:`model_units`."""
+    lu, mu = model_units(rig)
+    if (lu, mu) != (1.0, 1.0):
+        rig = _scaled(rig, lu, mu)
     con = 'contype="1" conaffinity="1"' if native_contacts else 'contype="0" conaffinity="0"'
     R_max = max(s.radius for s in rig.spheres)
     out = [
         f'<mujoco model="{escape(rig.name)}">',
+        f'  <!-- units: length {lu!r} m, mass {mu!r} kg, time 1 s (stokes-cradle scenes.mujoco_builder) -->',
         '  <compiler angle="radian" autolimits="true" inertiafromgeom="false"/>',
         f'  <option timestep="{_f(timestep)}" integrator="Euler" gravity="{_v(rig.gravity)}" '
         'density="0" viscosity="0"/>',
@@ -93,3 +118,14 @@ def mjcf_from_rig(rig: Rig, native_contacts: bool = False, timestep: float = DEF
         '</mujoco>',
     ]
     return "\n".join(out) + "\n"
+
+
+def _scaled(rig: Rig, lu: float, mu: float) -> Rig:
+    """The rig expressed in model units (length lu m, mass mu kg, time s)."""
+    def L(v):
+        return tuple(c / lu for c in v)
+
+    spheres = tuple(SphereBody(s.name, s.radius / lu, s.mass / mu, L(s.position), L(s.velocity), s.angular_velocity)
+                    for s in rig.spheres)
+    strings = tuple(StringSpec(st.name, st.sphere, L(st.pivot), st.length / lu, st.stiffness / mu) for st in rig.strings)
+    return replace(rig, spheres=spheres, strings=strings, gravity=L(rig.gravity), meta={})

@@ -155,7 +155,8 @@ def _pendulum_rig(spec: SceneSpec, name: str, x_rest: list[float], y_rest: list[
     h_static = arm(d_static, s)
     d_move = _moving_length(L, k, n_str, s, M, G, v)
     h_move = arm(d_move, s)
-    phi_simple = math.acos(1.0 - v * v / (2.0 * G * h_static))
+    c = 1.0 - v * v / (2.0 * G * h_static)
+    phi_simple = math.acos(c) if c > 0.0 else float("nan")  # release from above the pivot: refused below
     z_piv = [h_move] + [h_static] * (len(x_rest) - 1)
 
     if start == "release":
@@ -179,7 +180,7 @@ def _pendulum_rig(spec: SceneSpec, name: str, x_rest: list[float], y_rest: list[
             strings.append(StringSpec(f"string_{i + 1}", i, (x_rest[i], y_rest[i], z_piv[i]), L, k))
     n = len(x_rest)
     pairs = ((0, 1),) if n == 2 else ((0, 1), (1, 2))
-    quarter = math.sqrt(h_static / G) * ellipk(math.sin(phi / 2) ** 2) if start == "release" else 0.0
+    quarter = math.sqrt(h_static / G) * float(ellipk(math.sin(phi / 2) ** 2)) if start == "release" else 0.0
     meta = {
         "start": start,
         "v_imp": v,
@@ -253,6 +254,7 @@ def rig_from_spec(spec: SceneSpec) -> Rig:
         raise ParameterError(f"parameter scene={sc!r} is not allowed: no rig builder for it "
                              "(allowed: newtons-cradle, stokes-cradle, wet-pair, oblique-pendulum, oblique-free; unit: -)")
     rig.meta["contact_gaps"] = gaps
+    rig.meta["e_dry"] = spec.e_dry
     rig.meta["scene"] = sc
     rig.meta["preset"] = spec.preset
     return rig

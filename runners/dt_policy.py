@@ -1,0 +1,216 @@
+"""Time-step policies of the run loop and their settings (ARCHITECTURE.md, numerical
+design points).
+
+:class:`NumericalSettings` is an explicit, picklable dataclass (sweeps and the speed-vs-error
+benchmark vary it).  Two policies:
+
+``fixed``: every step is ``dt_fixed``.
+
+``adaptive`` (default): coarse in free flight, fine only while a pair interacts.  The step
+is the smallest of ``dt_free`` and, for every pair, a limit chosen from its gap x, approach
+speed v_n (after this step's rebound impulses) and stiffness:
+
+- *wet pair approaching* (v_n > 0): the gap change per step is at most ``gap_fraction``
+  f of the remaining distance to the rebound gap x_reb (current v_n),
+  ``dt <= f (x - x_reb) / v_n``: the gap approaches x_reb geometrically and no step can
+  jump through the film; once within ``rebound_window`` w x_reb of it, one step lands the
+  pair just past x_reb (by 1e-4 x_reb): its length is the landing distance over the exact
+  end speed w_end = v_n - K I(x - delta, x; x_max) (PHYSICS.md 3), which is what the
+  lubrication injection then realises.  The rebound point is then within 1e-4 x_reb of
+  the theory's, which is what near-critical impacts need (e_w is steep there).  Outside the interaction range (film end, or rupture
+  distance of a bridge) the pair may instead take the one step that lands it on the range,
+  ``(x - x_range)/v_n``, so free flight stays coarse right up to film contact;
+- *wet pair receding or slow inside its range*: ``dt <= f x / |v_n|`` (the resistance
+  c ~ 1/x changes by at most ~f per step), and ``dt <= x_range / (film_steps v_ref)``
+  (``v_ref`` the impact speed) once the pair has been engaged, so slow phases in the film
+  (a stuck pair, a slowly separating one) are still resolved against the film (a bridged
+  pair at rest before it is hit takes no fine steps: the pair that hits it does);
+- *rotating pair* (tangential lubrication): the line of centres turns by at most
+  ``rotation_step`` rad per step;
+- *explicit attraction* (capillary bridge): ``dt <= sqrt(2 f max(x, x_b) / |a_n|)``, a_n the
+  bridge's relative acceleration;
+- *dry contact* (a law of :mod:`forces.dry`): ``contact_steps`` steps per estimated binary
+  contact time t_c (the law's ``contact_time_scale`` at the impact speed), while the pair
+  overlaps and loads/unloads, or will touch within a coarse step (then it may first take
+  the step that lands it on contact, x/v_n);
+- *hard-sphere pair*: land on contact (x/v_n), overlapping by at most ``hard_overlap`` R.
+
+Lubrication itself never limits the step: it is injected by exact decay (stable at any
+dt, :mod:`runners.pair_forces`); the gap rules above are for accuracy and for catching the
+rebound gap.  ``dt_min`` is a floor against a pathological zero step.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+from runners.pair_forces import PairPhysics, _film_integral, rebound_gap
+from scenes.params import ParameterError
+
+
+@dataclass(frozen=True)
+class NumericalSettings:
+    """Numerical settings of a run (SI; all picklable plain values).
+
+    policy: 'adaptive' or 'fixed'.
+    dt (s or None): fixed policy: the step (None = 1e-6 s); adaptive policy: if given, the
+      free-flight step (overrides ``dt_free``).  This is what ``cradle run --dt`` sets.
+    dt_free (s): the adaptive policy's free-flight step (coarse; 1 ms resolves the 1 m
+      pendulum and the 1.2 kN/m string mode, ~35 steps per string period).
+    gap_fraction (-): f, the largest gap change per step as a fraction of the remaining
+      distance to the rebound gap (approach) or of the gap (rebound).
+    rebound_window (-): w: within w x_reb of the rebound gap the pair takes one step that
+      lands it just past it (by ``landing_overshoot`` x_reb), with the step fixed by the
+      exact end speed over the landing distance (the lubrication integral).
+    landing_overshoot (-): how far past the rebound gap the landing step aims, in x_reb.
+    film_steps (-): at least this many steps to cross a film of thickness x_range at v_ref.
+    rotation_step (rad): largest turn of a rotating pair's line of centres per step.
+    contact_steps (-): steps per estimated dry contact time.
+    hard_overlap (-): allowed overlap of hard spheres, in radii.
+    dt_min (s): floor of the adaptive step.
+    t_max (s or None): time limit; None = first-contact time of the rig + ``t_window``.
+    t_window (s): how long after first contact a run may take to settle (default limit).
+    max_steps: hard cap on the step count (unstable diagnostic when exceeded).
+    energy_factor (-): kinetic energy above this multiple of the reference energy
+      (initial kinetic + the striker's at v_imp) is a runaway (unstable diagnostic).
+    arrest_fraction (-): default threshold |v_n| < fraction * v_imp for "stopped", when the
+      scene has no ``arrest_fraction`` parameter.
+    beta_stop_deg (deg): a stuck rotating pair is settled as S when it has turned this far.
+    """
+
+    policy: str = "adaptive"
+    dt: float | None = None
+    dt_free: float = 1e-3
+    gap_fraction: float = 0.1
+    rebound_window: float = 0.2
+    landing_overshoot: float = 1e-4
+    film_steps: float = 20.0
+    rotation_step: float = 0.01
+    contact_steps: float = 50.0
+    hard_overlap: float = 1e-6
+    dt_min: float = 1e-12
+    t_max: float | None = None
+    t_window: float = 0.3
+    max_steps: int = 2_000_000
+    energy_factor: float = 4.0
+    arrest_fraction: float = 0.01
+    beta_stop_deg: float = 180.0
+
+    def __post_init__(self):
+        if self.policy not in ("adaptive", "fixed"):
+            raise ParameterError(f"parameter policy={self.policy!r} is not allowed: expected one of adaptive, fixed")
+        if self.dt is not None and not (isinstance(self.dt, (int, float)) and math.isfinite(self.dt) and self.dt > 0.0):
+            raise ParameterError(f"parameter dt={self.dt!r} is not allowed: expected a finite number > 0 (unit: s)")
+        for name in ("dt_free", "gap_fraction", "rebound_window", "landing_overshoot", "film_steps", "rotation_step",
+                     "contact_steps", "hard_overlap", "dt_min", "t_window", "energy_factor", "arrest_fraction"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
+                raise ParameterError(f"parameter {name}={value!r} is not allowed: expected a finite number > 0")
+        if self.gap_fraction >= 1.0:
+            raise ParameterError(f"parameter gap_fraction={self.gap_fraction!r} is not allowed: expected 0 to 1 (exclusive)")
+
+    @property
+    def dt_fixed(self) -> float:
+        """The fixed policy's step (s)."""
+        return 1e-6 if self.dt is None else float(self.dt)
+
+    @property
+    def dt_coarse(self) -> float:
+        """The adaptive policy's free-flight step (s)."""
+        return float(self.dt_free if self.dt is None else self.dt)
+
+    def with_(self, **changes) -> "NumericalSettings":
+        """A copy with some settings replaced."""
+        return replace(self, **changes)
+
+
+def fixed(dt: float, **kw) -> NumericalSettings:
+    """Settings of the fixed-dt policy with step ``dt`` (s)."""
+    return NumericalSettings(policy="fixed", dt=dt, **kw)
+
+
+class DtPolicy:
+    """Chooses the next step from the pair kinematics (see the module docstring)."""
+
+    def __init__(self, settings: NumericalSettings, phys: PairPhysics, native: bool = False):
+        self.s = settings
+        self.phys = phys
+        self.native = native
+        self.fixed = settings.policy == "fixed"
+        self.last_reason = ""
+
+    def choose(self, kin: list, vstar: list | None = None) -> float:
+        s = self.s
+        if self.fixed:
+            return s.dt_fixed
+        dt = s.dt_coarse
+        if self.native:
+            return dt
+        f = s.gap_fraction
+        phys = self.phys
+        v_ref = phys.v_ref if phys.v_ref > 0.0 else 1.0
+        for k, (pm, rt, kn) in enumerate(zip(phys.models, phys.rt, kin)):
+            x, n, v, u_t = kn
+            if vstar is not None:
+                v = vstar[k]
+            kind = pm.kind
+            if kind == "wet":
+                xr = pm.x_range
+                if v > 0.0:
+                    x_reb = rebound_gap(pm, v)[0]  # with the post-impulse speed
+                    rem = x - x_reb
+                    window = s.rebound_window * x_reb
+                    if rem <= 0.0:  # already inside: the next step's check rebounds it
+                        d = s.landing_overshoot * x_reb / v
+                    elif rem > window or x >= pm.x_max:
+                        d = f * rem / v
+                    else:
+                        # land just past the rebound gap: the exact end speed over the
+                        # landing distance (pure lubrication) fixes the step
+                        delta = rem + s.landing_overshoot * x_reb
+                        if delta >= x:
+                            delta = 0.5 * (x + rem)
+                        w_end = v - pm.K * _film_integral(x - delta, x, pm.x_max)
+                        d = delta / w_end if w_end > 0.0 else f * window / v
+                    if x > xr:
+                        d_enter = (x - xr) / v
+                        if d_enter > d:
+                            d = d_enter
+                elif x < xr and v < 0.0:
+                    d = -f * x / v
+                else:
+                    d = math.inf
+                if x < xr and rt.engaged:
+                    cap = xr / (s.film_steps * v_ref)
+                    if cap < d:
+                        d = cap
+                    if pm.tangential and rt.omega:
+                        dr = s.rotation_step / abs(rt.omega)
+                        if dr < d:
+                            d = dr
+                    if pm.bridge and rt.F_c > 0.0:
+                        acc = rt.F_c / pm.m
+                        da = math.sqrt(2.0 * f * max(x, pm.x_b) / acc)
+                        if da < d:
+                            d = da
+            elif kind == "dry":
+                t_step = pm.t_contact / s.contact_steps
+                if x < 0.0:
+                    d = t_step if (v > 1e-6 * v_ref or v < -1e-6 * v_ref or -x > 1e-9 * pm.Ri) else math.inf
+                elif v > 0.0 and x < v * s.dt_coarse:
+                    d = max(x / v, t_step)
+                else:
+                    d = math.inf
+            elif kind == "hard":
+                if v > 0.0:
+                    d = max(x / v, s.hard_overlap * pm.Ri / v)
+                else:
+                    d = math.inf
+            else:
+                d = math.inf
+            if d < dt:
+                dt = d
+        if dt < s.dt_min:
+            dt = s.dt_min
+        return dt
+

@@ -1,0 +1,58 @@
+"""Engine name -> stepper factory (the only place the run loop's engines are named).
+
+``mujoco``            MuJoCo, engine sphere contacts off, our pair physics injected;
+``mujoco-native``     MuJoCo's own sphere contacts (default solref/solimp), nothing injected:
+                      the baseline our laws are compared with;
+``pybullet``          PyBullet, engine contacts off, our pair physics injected;
+``pybullet-native``   PyBullet's own contacts, nothing injected.
+
+An unknown name is a :class:`scenes.params.UsageError` naming the known ones.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from scenes.params import UsageError
+from scenes.rig import Rig
+
+
+@dataclass(frozen=True)
+class Engine:
+    """name, back-end ('mujoco' | 'pybullet') and whether the engine's own contacts are on
+    (then the run loop injects no pair forces)."""
+
+    name: str
+    backend: str
+    native: bool
+
+    def stepper(self, rig: Rig):
+        """A fresh stepper for ``rig`` (imports the back-end lazily)."""
+        if self.backend == "mujoco":
+            from runners.mujoco_stepper import MujocoStepper
+
+            return MujocoStepper(rig, native_contacts=self.native)
+        from runners.pybullet_stepper import PybulletStepper
+
+        return PybulletStepper(rig, native_contacts=self.native)
+
+
+ENGINES: dict[str, Engine] = {
+    "mujoco": Engine("mujoco", "mujoco", False),
+    "mujoco-native": Engine("mujoco-native", "mujoco", True),
+    "pybullet": Engine("pybullet", "pybullet", False),
+    "pybullet-native": Engine("pybullet-native", "pybullet", True),
+}
+
+
+def engine(name: str) -> Engine:
+    """Look up an engine by name (UsageError naming the known ones)."""
+    try:
+        return ENGINES[name]
+    except KeyError:
+        raise UsageError(f"unknown engine {name!r}; known: {', '.join(ENGINES)}") from None
+
+
+def make_stepper(name: str, rig: Rig):
+    """(stepper, native) for engine ``name`` and ``rig``."""
+    e = engine(name)
+    return e.stepper(rig), e.native

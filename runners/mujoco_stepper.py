@@ -1,0 +1,200 @@
+"""MuJoCo back-end of the :class:`runners.stepper.Stepper` face.
+
+The model is the MJCF of :func:`scenes.mujoco_builder.mjcf_from_rig` (free spheres, strings
+as one-sided dead-band tendon springs, no sphere-sphere engine contacts, Euler integrator,
+zero damping).  Per step:
+
+- ``state()`` reads ``qpos``/``qvel`` (the integrated state after ``mj_step``; ``xpos`` and
+  ``ten_length`` are computed at the *start* of ``mj_step`` and so are one step stale);
+  free-joint linear velocities are world-frame, angular velocities are body-frame in MuJoCo
+  (overview, "floating bodies") and are rotated to the world frame with the body quaternion;
+- ``push()`` writes ``xfrc_applied`` (world-frame force and torque at the body's centre of
+  mass; the sphere's body frame and centre of mass are both at its centre);
+- ``step(dt)`` sets ``opt.timestep`` (only when it changes) and calls ``mj_step``.
+
+The per-step path works on flat Python lists: ``ndarray.tolist()`` once per read and one
+slice assignment per write, because a numpy call on a 3-element array costs about as much
+as ``mj_step`` itself for these tiny models.
+
+Instability: when an acceleration or state becomes NaN/Inf/huge, MuJoCo warns and silently
+*resets* the data to the model's initial state.  After every step we compare ``data.time``
+with the expected ``t + dt`` (a reset makes it ``dt``) and, on the first step, the warning
+counters, and raise :class:`EngineUnstable` naming the time, the step and MuJoCo's message.
+
+``MUJOCO_LOG.TXT``: MuJoCo's default log handler writes warnings to that file in the
+current directory.  The Python bindings offer no way to redirect the file (no
+``mju_setLogConfig``), so on import we install, only if no one else has, a legacy warning
+handler (``mujoco.set_mju_user_warning``) that forwards MuJoCo's warnings to the Python
+logger ``stokes_cradle.mujoco`` and keeps the last ones for :class:`EngineUnstable`
+messages; then nothing is written to the user's working directory.  This handler is
+process-global but stateless for physics (it only records text).
+
+``EngineUnstable`` lives in :mod:`runners.stepper` (shared by every engine).
+"""
+from __future__ import annotations
+
+import collections
+import logging
+import math
+from typing import Sequence
+
+import mujoco
+import numpy as np
+
+from runners.stepper import BodyState
+from scenes.mujoco_builder import mjcf_from_rig, model_units
+from scenes.rig import Rig
+
+log = logging.getLogger("stokes_cradle.mujoco")
+_LAST_WARNINGS: collections.deque = collections.deque(maxlen=8)
+
+
+from runners.stepper import EngineUnstable  # noqa: E402  (re-exported for callers)
+
+
+def _on_mujoco_warning(msg: str) -> None:
+    _LAST_WARNINGS.append(msg)
+    log.warning("MuJoCo: %s", msg)
+
+
+if mujoco.get_mju_user_warning() is None:
+    mujoco.set_mju_user_warning(_on_mujoco_warning)
+
+_BAD = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQACC)
+
+
+class MujocoStepper:
+    """Stepper for a :class:`~scenes.rig.Rig` in MuJoCo (see the module docstring).
+
+    ``native_contacts=True`` switches MuJoCo's own sphere-sphere contacts on (default
+    solref/solimp), as a baseline for comparison with our injected laws.
+    ``model`` and ``data`` are public for inspection (viewer, tests)."""
+
+    def __init__(self, rig: Rig, native_contacts: bool = False):
+        self.rig = rig
+        self.n_bodies = len(rig.spheres)
+        self.xml = mjcf_from_rig(rig, native_contacts=native_contacts)
+        lu, mu = self.units = model_units(rig)
+        self._scaled = (lu, mu) != (1.0, 1.0)
+        self._lu = lu                       # positions, velocities: model -> SI
+        self._fu = 1.0 / (mu * lu)          # forces: SI -> model
+        self._tu = 1.0 / (mu * lu * lu)     # torques: SI -> model
+        self.model = mujoco.MjModel.from_xml_string(self.xml)
+        self.data = mujoco.MjData(self.model)
+        mujoco.mj_resetDataKeyframe(self.model, self.data, 0)
+        # angular velocities of the rig are world-frame; the start orientation is identity
+        mujoco.mj_forward(self.model, self.data)
+        self._qpos = self.data.qpos
+        self._qvel = self.data.qvel
+        # memoryviews: .tolist() on them is ~2x cheaper than on the ndarrays
+        self._qmv = memoryview(self._qpos)
+        self._vmv = memoryview(self._qvel)
+        self._idx = tuple((7 * i, 6 * i) for i in range(self.n_bodies))
+        xf = self.data.xfrc_applied.reshape(-1)  # a view on MuJoCo's buffer (checked below)
+        if not np.shares_memory(xf, self.data.xfrc_applied):  # reshape must not copy
+            raise RuntimeError("xfrc_applied is not contiguous: cannot take a flat view")
+        self._xf_bodies = xf[6:]  # body 0 is the world
+        self._dt = None
+        self._t = float(self.data.time)
+        self._strings = [(st.sphere, st.pivot[0], st.pivot[1], st.pivot[2], st.length, st.stiffness)
+                         for st in rig.strings]  # SI: string_tensions converts qpos first
+        self._mj_step = mujoco.mj_step
+        self._closed = False
+
+    # ---- Stepper face
+    @property
+    def time(self) -> float:
+        """Simulated time (s)."""
+        return self._t
+
+    def state(self) -> BodyState:
+        qp = self._qmv.tolist()
+        qv = self._vmv.tolist()
+        pos, vel, ang = [], [], []
+        for j, k in self._idx:
+            pos.append((qp[j], qp[j + 1], qp[j + 2]))
+            vel.append((qv[k], qv[k + 1], qv[k + 2]))
+            qx, qy, qz = qp[j + 4], qp[j + 5], qp[j + 6]
+            if qx == 0.0 and qy == 0.0 and qz == 0.0:  # not rotated (yet): body = world frame
+                ang.append((qv[k + 3], qv[k + 4], qv[k + 5]))
+                continue
+            # world omega = R(q) omega_body with q = (w, u), u = (x, y, z):
+            # v' = v + 2 w (u x v) + 2 u x (u x v)
+            qw = qp[j + 3]
+            ax, ay, az = qv[k + 3], qv[k + 4], qv[k + 5]
+            cx = qy * az - qz * ay
+            cy = qz * ax - qx * az
+            cz = qx * ay - qy * ax
+            ang.append((
+                ax + 2.0 * (qw * cx + qy * cz - qz * cy),
+                ay + 2.0 * (qw * cy + qz * cx - qx * cz),
+                az + 2.0 * (qw * cz + qx * cy - qy * cx),
+            ))
+        if self._scaled:
+            lu = self._lu
+            pos = [(p[0] * lu, p[1] * lu, p[2] * lu) for p in pos]
+            vel = [(v[0] * lu, v[1] * lu, v[2] * lu) for v in vel]
+        return BodyState(self._t, pos, vel, ang)
+
+    def push(self, forces: Sequence, torques: Sequence) -> None:
+        """Hold world-frame ``forces`` (N) and ``torques`` (N m) on the spheres' centres over
+        the next step (``xfrc_applied`` rows are [force, torque])."""
+        flat = []
+        ext = flat.extend
+        if self._scaled:
+            fu, tu = self._fu, self._tu
+            for f, t in zip(forces, torques):
+                ext((f[0] * fu, f[1] * fu, f[2] * fu, t[0] * tu, t[1] * tu, t[2] * tu))
+        else:
+            for f, t in zip(forces, torques):
+                ext(f)
+                ext(t)
+        self._xf_bodies[:] = flat
+
+    def step(self, dt: float) -> None:
+        if dt != self._dt:
+            if not dt > 0.0:
+                raise ValueError(f"dt={dt!r} must be positive (s)")
+            self.model.opt.timestep = dt
+            self._dt = dt
+        t_expected = self._t + dt
+        first = self._t == 0.0
+        self._mj_step(self.model, self.data)
+        t = self.data.time
+        if t != t_expected or (first and self._bad_warning()):
+            self._raise_unstable(t_expected, dt)
+        self._t = t
+
+    def string_tensions(self) -> list[float]:
+        """Tension of every string, in ``rig.strings`` order: k max(d - L, 0) with d the
+        pivot-to-centre distance from the current ``qpos`` (N)."""
+        qp = self._qmv.tolist()
+        if self._scaled:
+            qp = [q * self._lu for q in qp]  # quaternions are not used here
+        out = []
+        for i, px, py, pz, L, k in self._strings:
+            j = 7 * i
+            d = math.sqrt((qp[j] - px) ** 2 + (qp[j + 1] - py) ** 2 + (qp[j + 2] - pz) ** 2)
+            out.append(k * (d - L) if d > L else 0.0)
+        return out
+
+    def close(self) -> None:
+        self._closed = True
+        self._qpos = self._qvel = self._xf_bodies = self._qmv = self._vmv = None
+        self.data = None
+        self.model = None
+
+    # ---- helpers
+    def _bad_warning(self) -> bool:
+        return any(self.data.warning[w].number for w in _BAD)
+
+    def _raise_unstable(self, t_expected: float, dt: float) -> None:
+        names = {mujoco.mjtWarning.mjWARN_BADQPOS: "qpos", mujoco.mjtWarning.mjWARN_BADQVEL: "qvel",
+                 mujoco.mjtWarning.mjWARN_BADQACC: "qacc"}
+        which = [f"{names[w]} (dof {self.data.warning[w].lastinfo})" for w in _BAD if self.data.warning[w].number]
+        msg = _LAST_WARNINGS[-1] if _LAST_WARNINGS else "no MuJoCo message captured"
+        raise EngineUnstable(
+            f"MuJoCo went unstable in the step from t={self._t:.9g} s (dt={dt:g} s) of rig "
+            f"{self.rig.name!r}: bad {', '.join(which) or 'state'}; MuJoCo reset its state "
+            f"(time {self.data.time:g} s instead of {t_expected:.9g} s). MuJoCo says: {msg}"
+        )

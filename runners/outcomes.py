@@ -1,0 +1,139 @@
+"""Outcome words and restitution records of an engine run, in the theory's vocabulary
+(so an engine result can be put beside the theory's with no translation).
+
+- ``stokes-cradle``: FA (both pairs agglomerated), NC (1-2 stuck, 3 free), RNC (1 free,
+  2-3 stuck), FS (both separated) (ch. 3-4, PHYSICS.md 4); restitution per pair
+  e_w12 = (u2 - u1)/u1_0, e_w23 = (u3 - u2)/u1_0 along the line (x), normalised by the
+  striker speed u1_0 measured at first film contact;
+- ``wet-pair``: stick / bounce, e_w = (u2 - u1)/u1_0;
+- ``newtons-cradle``: striker_reverses / striker_stops / striker_follows (as
+  :mod:`runners.theory_newtons`), restitution per pair e = -v_out/v_in of its first contact
+  and e_norm = (u_j - u_i)/u1_0 after the collision;
+- oblique scenes: S / SRS / B with the theory's rules (:mod:`runners.theory_oblique`): B
+  separated after a rebound, SRS separated without one; S when the pair is arrested
+  (|v_n| <= arrest_fraction v_n0 while the non-viscous forces hold it together: the
+  measured relative normal acceleration that our injected forces do not explain, g > 0),
+  when omega reverses or when beta reaches 180 deg (strings cross).  Restitution
+  e_n = -(v_f . n_f)/(v_0 . n_0) with the rotated normal (eq. 5.15), and theta_R the
+  rotation of the line of centres (integral of omega dt) in degrees.
+
+Post-collision velocities are measured when the outcome is settled (:func:`settled`).
+"""
+from __future__ import annotations
+
+import math
+
+from runners.pair_forces import AGGLOMERATED, REBOUND, SEPARATED, TERMINAL
+
+CRADLE_WORDS = {(True, True): "FA", (True, False): "NC", (False, True): "RNC", (False, False): "FS"}
+#: |V1| below this fraction of the striker speed counts as "stops" (newtons-cradle); the
+#: engine's soft contacts leave round-off-to-1e-4 residuals where the theory has exact zeros
+STRIKER_REST_TOL = 1e-3
+OBLIQUE = ("oblique-pendulum", "oblique-free")
+
+
+def striker_speed(phys) -> float:
+    """u1_0: the first pair's approach speed at first (film) contact (m/s), else v_ref."""
+    rt = phys.rt[0]
+    return rt.v_in if rt.engaged and rt.v_in > 0.0 else phys.v_ref
+
+
+def settled(scene: str, phys, kin, settle_speed: float, beta_stop: float = math.pi, strings: bool = True):
+    """The outcome word once it can no longer change, else None.
+
+    Head-on scenes: every pair has been engaged and is quiet - agglomerated pairs have
+    |v_n| <= ``settle_speed``, separated (or out of contact) pairs are not closing faster
+    than it.  Oblique scenes: the theory's stop rules (module docstring)."""
+    rts = phys.rt
+    if scene in OBLIQUE:
+        rt = rts[0]
+        if not rt.engaged:
+            return None
+        if rt.film is SEPARATED:
+            return "B" if rt.bounced else "SRS"
+        fa = phys.v_arrest / phys.v_ref if phys.v_ref > 0 else 0.01
+        if abs(rt.v_n) <= fa * rt.v_in and rt.g > 0.0 and rt.film is not REBOUND:
+            return "S"
+        if rt.omega0 > 0.0 and rt.omega < 0.0:
+            return "S"
+        if strings and abs(rt.beta) >= beta_stop:
+            return "S"
+        return None
+    for pm, rt, kn in zip(phys.models, rts, kin):
+        if not rt.engaged:
+            return None
+        v = kn[2]
+        if pm.kind == "wet":
+            if rt.film not in TERMINAL:
+                return None
+            if rt.film is AGGLOMERATED and abs(v) > settle_speed:
+                return None
+            if rt.film is SEPARATED and v > settle_speed:
+                return None
+        else:
+            if kn[0] < 0.0 and rt.F_n > 0.0:
+                return None
+            if v > settle_speed:
+                return None
+    return outcome_word(scene, phys, kin)
+
+
+def outcome_word(scene: str, phys, kin, velocities=None) -> str:
+    """The outcome word from the current pair states (also used at a time limit)."""
+    rts = phys.rt
+    if scene == "stokes-cradle":
+        return CRADLE_WORDS[(rts[0].film is not SEPARATED, rts[1].film is not SEPARATED)]
+    if scene == "wet-pair":
+        return "bounce" if rts[0].film is SEPARATED else "stick"
+    if scene in OBLIQUE:
+        rt = rts[0]
+        if rt.film is SEPARATED:
+            return "B" if rt.bounced else "SRS"
+        return "S" if rt.engaged else "undecided"
+    if scene == "newtons-cradle":
+        if velocities is None:
+            return "undecided"
+        u0 = striker_speed(phys)
+        V1 = velocities[0][0]
+        if V1 < -STRIKER_REST_TOL * u0:
+            return "striker_reverses"
+        if V1 <= STRIKER_REST_TOL * u0:
+            return "striker_stops"
+        return "striker_follows"
+    return "undecided"
+
+
+def lab_velocities(rig, st) -> dict:
+    """{'sphere_1': [vx, vy, vz], ...} from a BodyState."""
+    return {sp.name: [float(c) for c in u] for sp, u in zip(rig.spheres, st.velocities)}
+
+
+def restitution(scene: str, phys, st) -> dict:
+    """Restitution records in the theory's keys (module docstring)."""
+    out: dict[str, dict[str, float]] = {}
+    U = st.velocities
+    u0 = striker_speed(phys)
+    if scene in OBLIQUE:
+        pm, rt = phys.models[0], phys.rt[0]
+        if rt.film is SEPARATED and rt.du_out is not None and rt.du_in is not None:
+            du0, n0, duf, nf = rt.du_in, rt.n_in, rt.du_out, rt.n_out
+            e_n = -(duf[0] * nf[0] + duf[1] * nf[1] + duf[2] * nf[2]) / (du0[0] * n0[0] + du0[1] * n0[1] + du0[2] * n0[2])
+        else:
+            e_n = 0.0
+        out[pm.name] = {"e_n": float(e_n), "theta_R_deg": math.degrees(rt.beta)}
+        return out
+    for pm, rt in zip(phys.models, phys.rt):
+        rec = {}
+        e_w = (U[pm.j][0] - U[pm.i][0]) / u0 if u0 > 0 else 0.0
+        if scene == "newtons-cradle":
+            rec["e_norm"] = float(e_w)
+            if rt.du_in is not None and rt.du_out is not None:
+                n0 = rt.n_in
+                vin = -(rt.du_in[0] * n0[0] + rt.du_in[1] * n0[1] + rt.du_in[2] * n0[2])
+                nf = rt.n_out
+                vout = -(rt.du_out[0] * nf[0] + rt.du_out[1] * nf[1] + rt.du_out[2] * nf[2])
+                rec["e"] = float(-vout / vin) if vin > 0 else 0.0
+        else:
+            rec["e_w"] = float(e_w)
+        out[pm.name] = rec
+    return out

@@ -1,0 +1,730 @@
+"""The pair physics of one step: film states, rebound impulses and the forces and torques
+the run loop pushes into the engine (PHYSICS.md sections 2-5; ARCHITECTURE.md, numerical
+design points).
+
+Per step, for every pair of the rig (models from :mod:`runners.pair_model`):
+
+1. **kinematics** (:func:`forces.geometry.pair_kinematics`): gap x, normal n (i -> j),
+   approach speed v_n, tangential contact-point velocity u_t;
+2. **film state** (:meth:`PairPhysics.transitions`): approach -> rebound when the gap
+   reaches the rebound gap (largest of x_gt with the *current* v_n, x_r, x_b), rebound ->
+   separated at x_f or agglomerated when v_n stops first (see :func:`_lub_stops`), the
+   standard transitions of :func:`forces.rebound.next_film_state` plus two that a
+   simultaneous time integration needs: an *arrested approach* (v_n dies before the rebound
+   gap: stuck without rebound) and *separation after sticking* (an agglomerated pair pulled
+   out to x_f, e.g. by centrifugal force: the SRS outcome);
+3. **rebound impulse**: at rebound the normal relative velocity is reversed and scaled by
+   e_dry, J = m (1 + e_dry) v_n along n, delivered as the force J/dt over the one step
+   (equal and opposite on the two spheres, so momentum is conserved to round-off);
+4. **lubrication** F_L = c(x) v_n, c = 6 pi mu a^2/x (1 - x/x_max)^2 (Kantak & Davis,
+   ch. 3.4), injected with the exact exponential decay of the relative velocity over the
+   step (:func:`forces.lubrication.exact_decay_force`): stable at any dt.  Two subtleties:
+   c is evaluated at the predicted mid-step gap (second-order accurate in the gap change,
+   where freezing c at the start of the step biases the velocity change by about half the
+   per-step fraction of the gap change), and pairs that share a sphere (the Stokes's cradle
+   chain while both films act) are decayed *together*: v' = expm(-A C dt) v with
+   A = G M^-1 G^T the pairs' inverse-mass (Delassus) matrix and C = diag(c); per-pair
+   decays applied independently overshoot the shared middle sphere (its velocity ends
+   reversed for c dt/m >> 1).  For one pair expm(-A C dt) = exp(-c dt/m): exactly
+   exact_decay_force;
+5. **dry contact** (newtons-cradle): the registry law F(xi, dxi, state) with xi = -x,
+   dxi = v_n, explicit, its history state committed only on accepted steps
+   (:meth:`PairPhysics.commit`); the hard-sphere law is the rebound impulse at touch;
+6. **tangential lubrication** F_t = -2 pi mu a ln(2a/x_log) u_t (Table 6.1, eq. 5.5 inner
+   term), applied at the contact point, so it exerts the torques R x F on the spheres; also
+   injected by exact decay of u_t with the contact-point inverse mass W_t;
+7. **capillary bridge** (oblique-free): the Mikami force out to rupture, explicit.
+
+The per-step path is plain Python floats and tuples (a numpy call on a 3-vector costs more
+than the engine step).  The scalar kernels below restate the formulas of
+:mod:`forces.lubrication`, :mod:`forces.rebound` and :mod:`forces.capillary` for speed;
+``tests/test_engine_numerics.py`` checks them equal to those references.
+"""
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+from forces.geometry import pair_kinematics
+from forces.lubrication import P_ATM
+from forces.rebound import FilmState, next_film_state
+from runners.pair_model import PairModel
+
+APPROACH, REBOUND, SEPARATED, AGGLOMERATED = (
+    FilmState.APPROACH, FilmState.REBOUND, FilmState.SEPARATED, FilmState.AGGLOMERATED)
+TERMINAL = (SEPARATED, AGGLOMERATED)
+_PI6 = 6.0 * math.pi
+
+
+# ------------------------------------------------------------------ scalar kernels
+def lub_resistance(mu: float, a: float, x: float, x_max: float) -> float:
+    """c(x) = 6 pi mu a^2/x (1 - x/x_max)^2 (N s/m), zero for x >= x_max
+    (= :func:`forces.lubrication.normal_resistance`, scalar)."""
+    if x >= x_max:
+        return 0.0
+    f = 1.0 - x / x_max
+    return _PI6 * mu * a * a / x * f * f
+
+
+def decay_impulse(c: float, v: float, m: float, dt: float) -> float:
+    """Impulse m v (1 - exp(-c dt/m)) (N s) of the exact decay of v under the linear
+    resistance c over dt (= :func:`forces.lubrication.exact_decay_force` times dt)."""
+    return -m * v * math.expm1(-c * dt / m)
+
+
+def lub_integral(x1: float, x2: float, X: float) -> float:
+    """I(x1, x2; X) = ln(x2/x1) - 2 (x2 - x1)/X + (x2^2 - x1^2)/(2 X^2) (PHYSICS.md 3)."""
+    return math.log(x2 / x1) - 2.0 * (x2 - x1) / X + (x2 * x2 - x1 * x1) / (2.0 * X * X)
+
+
+def _film_integral(x1: float, x2: float, X: float) -> float:
+    """I over the part of [x1, x2] inside the film (x < X); 0 if none."""
+    if x2 > X:
+        x2 = X
+    if x1 >= x2:
+        return 0.0
+    return lub_integral(x1, x2, X)
+
+
+def lub_step_resistance(pm: PairModel, x: float, v: float, dt: float) -> float:
+    """The lubrication resistance of one step (N s/m), to be injected by exact decay.
+
+    Frozen at the start of the step, c(x) makes the decay v (1 - exp(-c dt/m)) too large
+    by the factor (exp(k dt) - 1)/(k dt), k = c/m, against the exact change over the gap
+    the step traverses, and k dt ~ f/St_local is not small late in a slow approach (f the
+    gap fraction per step): a first-order error.  Instead we solve for the end-of-step
+    speed w that is exact over the gap the engine's semi-implicit Euler step traverses
+    (x -> x - w dt):  w = v - K I(x - w dt, x; X) on approach and
+    |w| = |v| - K I(x, x + |w| dt; X) on rebound (PHYSICS.md 3: dv_n/dx depends on x only),
+    and return c_eff = m ln(v/w)/dt, so that exact_decay_force(c_eff, v, m, dt) gives
+    exactly that w (and stays stable at any dt: 0 < w/v <= 1).  With other forces
+    present this is an operator split, accurate to the step.
+    """
+    X = pm.x_max
+    av = v if v > 0.0 else -v
+    if av * dt <= 1e-14 * x or x >= X and v <= 0.0:
+        return lub_resistance(pm.mu, pm.a, x, X) if x < X else 0.0
+    K = pm.K
+    approach = v > 0.0
+    if approach:
+        if x - av * dt >= X:
+            return 0.0
+        # h(s) = s - av + K I(x - s dt, x), convex increasing: Newton from the right
+        lo, hi = 0.0, av
+        s_ = av if x - av * dt > 1e-9 * x else 0.5 * x / dt
+        for _ in range(60):
+            x1 = x - s_ * dt
+            if x1 <= 0.0:
+                hi = s_
+                s_ = 0.5 * (lo + hi)
+                continue
+            h = s_ - av + K * _film_integral(x1, x, X)
+            if h > 0.0:
+                hi = s_
+            else:
+                lo = s_
+            f = 1.0 - x1 / X if x1 < X else 0.0
+            dh = 1.0 + K * dt * f * f / x1
+            s_new = s_ - h / dh
+            if not (lo < s_new < hi):
+                s_new = 0.5 * (lo + hi)
+            if abs(s_new - s_) <= 1e-13 * av:
+                s_ = s_new
+                break
+            s_ = s_new
+    else:
+        # h(s) = s - av + K I(x, x + s dt), concave increasing: Newton from the left
+        lo, hi = 0.0, av
+        s_ = 0.0
+        for _ in range(60):
+            x2 = x + s_ * dt
+            h = s_ - av + K * _film_integral(x, x2, X)
+            if h > 0.0:
+                hi = s_
+            else:
+                lo = s_
+            f = 1.0 - x2 / X if x2 < X else 0.0
+            dh = 1.0 + K * dt * f * f / x2
+            s_new = s_ - h / dh
+            if not (lo <= s_new <= hi):
+                s_new = 0.5 * (lo + hi)
+            if abs(s_new - s_) <= 1e-13 * av:
+                s_ = s_new
+                break
+            s_ = s_new
+    if s_ >= av:
+        return 0.0
+    if s_ <= 1e-300:
+        return pm.m * 745.0 / dt  # total arrest within the step (exp(-745) = 0)
+    return pm.m * math.log(av / s_) / dt
+
+
+def rebound_gap(pm: PairModel, v_n: float) -> tuple[float, str]:
+    """Largest of x_gt (current v_n, ``pm.x_gt_form``), x_r (if E, nu set) and x_b (m),
+    with its criterion name (= :func:`forces.rebound.rebound_gap`, scalar)."""
+    v = v_n if v_n > 0.0 else 0.0
+    q = 3.0 * pm.mu * pm.a * v
+    dp = pm.p_gt - P_ATM
+    if pm.x_gt_form == "exact":
+        X2 = pm.x_max * pm.x_max
+        x_gt = math.sqrt(q * X2 / (dp * X2 + q)) if q > 0.0 else 0.0
+    else:
+        x_gt = math.sqrt(q / dp)
+    best, crit = pm.x_b, "roughness"
+    if x_gt > best:
+        best, crit = x_gt, "glass_transition"
+    if pm.E is not None:
+        theta = 2.0 * (1.0 - pm.nu * pm.nu) / (math.pi * pm.E)
+        x_r = (_PI6 * theta * pm.mu * pm.a**1.5 * v / math.sqrt(2.0)) ** 0.4
+        if x_r > best:
+            best, crit = x_r, "elastohydrodynamic"
+    return best, crit
+
+
+def bridge_force(pm: PairModel, x: float) -> float:
+    """Capillary attraction F_c (N, positive pulls together), Mikami regression, zero
+    beyond rupture (= :func:`forces.capillary.bridge_force`, scalar)."""
+    if x > pm.x_rupture:
+        return 0.0
+    V, phi = pm.volume_star, pm.contact_angle
+    lnv = math.log(V)
+    A = -1.1 * V**-0.53
+    B = (-0.34 * lnv - 0.96) * phi * phi - 0.019 * lnv + 0.48
+    C = 0.0042 * lnv + 0.078
+    xx = x if x > 0.0 else 0.0
+    e = math.exp(A * xx / (2.0 * pm.a) + B)
+    if pm.published_capillary:
+        return 4.0 * math.pi * pm.a * pm.sigma * e + C
+    return 2.0 * math.pi * pm.a * pm.sigma * (e + C)
+
+
+def kinetic_energy(masses: Sequence[float], inertias: Sequence[float], st) -> float:
+    """Total kinetic energy (J) of the spheres in a BodyState."""
+    e = 0.0
+    for M, I, u, w in zip(masses, inertias, st.velocities, st.angular_velocities):
+        e += 0.5 * M * (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) + 0.5 * I * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+    return e
+
+
+# ------------------------------------------------------------------ runtime state
+class PairRuntime:
+    """Mutable per-pair state of a run (film state, history, what the outcome needs)."""
+
+    __slots__ = ("film", "engaged", "stuck", "bounced", "n_rebounds", "v_in", "t_in", "n_in", "du_in",
+                 "n_out", "du_out", "t_out", "x_reb", "criterion", "dry_state", "dry_pending",
+                 "beta", "n_prev", "omega0", "omega", "contact", "x", "v_n", "F_n", "F_t", "F_c",
+                 "p0", "x_min", "v_reb", "g", "v_prev", "Fn_prev")
+
+    def __init__(self, dry_state=()):
+        self.film = APPROACH
+        self.engaged = False
+        self.stuck = False
+        self.bounced = False
+        self.n_rebounds = 0
+        self.v_in = 0.0
+        self.t_in = None
+        self.n_in = None
+        self.du_in = None
+        self.n_out = None
+        self.du_out = None
+        self.t_out = None
+        self.x_reb = 0.0
+        self.criterion = ""
+        self.dry_state = dry_state
+        self.dry_pending = dry_state
+        self.beta = 0.0
+        self.n_prev = None
+        self.omega0 = 0.0
+        self.omega = 0.0
+        self.contact = False
+        self.x = math.inf
+        self.v_n = 0.0
+        self.F_n = 0.0
+        self.F_t = 0.0
+        self.F_c = 0.0
+        self.p0 = 0.0
+        self.x_min = math.inf
+        self.v_reb = 0.0
+        self.g = 0.0  # non-injected relative normal acceleration (m/s^2, + = closing)
+        self.v_prev = None
+        self.Fn_prev = 0.0
+
+
+class PairPhysics:
+    """All pair physics of one run.  ``v_ref`` (m/s) is the scene's impact speed: it sets
+    the arrest threshold ``arrest_fraction * v_ref`` (PHYSICS.md section 5: v_n only decays
+    towards zero, so "stopped" needs a threshold)."""
+
+    def __init__(self, models: Sequence[PairModel], n_bodies: int, masses, inertias, v_ref: float,
+                 arrest_fraction: float = 0.01, inject: bool = True):
+        self.models = tuple(models)
+        self.n = n_bodies
+        self.M = tuple(masses)
+        self.I = tuple(inertias)
+        self.v_ref = float(v_ref)
+        self.v_arrest = arrest_fraction * self.v_ref
+        self.inject = inject
+        self._laws = []
+        for pm in self.models:
+            if pm.kind == "dry":
+                from forces.dry import DRY_LAWS
+                self._laws.append(DRY_LAWS[pm.law])
+            else:
+                self._laws.append(None)
+        self.rt = [PairRuntime(law.initial_state() if law is not None else ()) for law in self._laws]
+        # pairs that share a sphere (for the coupled lubrication decay)
+        self._dt_prev = 0.0
+        self._coupled = any(
+            len({p.i, p.j} & {q.i, q.j}) > 0 for k, p in enumerate(self.models) for q in self.models[k + 1:]
+        )
+
+    # ---------------------------------------------------------- kinematics
+    def kinematics(self, st) -> list:
+        """[(x, n, v_n, u_t)] per pair from a BodyState."""
+        P, U, W = st.positions, st.velocities, st.angular_velocities
+        out = []
+        for pm in self.models:
+            i, j = pm.i, pm.j
+            out.append(pair_kinematics(P[i], P[j], U[i], U[j], W[i], W[j], pm.Ri, pm.Rj))
+        return out
+
+    # ---------------------------------------------------------- film states
+    def transitions(self, t: float, kin: list, st) -> tuple[list, list]:
+        """Advance every pair's film state from the kinematics at time t.
+
+        Returns (events, impulses): events are (pair name, kind, detail) tuples; impulses
+        the normal impulse J (N s, positive repulsive) per pair, 0 where none.
+        """
+        events = []
+        impulses = [0.0] * len(self.models)
+        U = st.velocities
+        va = self.v_arrest
+        for k, (pm, rt, kn) in enumerate(zip(self.models, self.rt, kin)):
+            x, n, v, u_t = kn
+            rt.x, rt.v_n = x, v
+            # dv_n/dt = -F_injected/m + g: g is what the bodies and strings do (centrifugal,
+            # string pull, PHYSICS.md 5), measured from the last step (F_n excludes the bridge)
+            if rt.v_prev is not None and self._dt_prev > 0.0:
+                rt.g = (v - rt.v_prev) / self._dt_prev + rt.Fn_prev / pm.m
+            rt.v_prev = v
+            if x < rt.x_min:
+                rt.x_min = x
+            if pm.tangential and rt.engaged:
+                self._track_rotation(pm, rt, kn, st)
+            if not self.inject:
+                self._observe(pm, rt, k, x, n, v, U, events, t)
+                continue
+            if pm.kind == "wet":
+                self._wet(pm, rt, k, x, n, v, U, events, impulses, t, st)
+            elif pm.kind == "dry":
+                if x < 0.0:
+                    if not rt.contact:
+                        rt.contact = True
+                        if not rt.engaged:
+                            self._engage(rt, t, n, v, U, pm)
+                        rt.film = REBOUND
+                        events.append((pm.name, "contact", f"v_n={v:.6g} m/s"))
+                elif rt.contact:
+                    rt.contact = False
+                    rt.film = SEPARATED
+                    self._record_out(rt, t, n, U, pm)
+                    events.append((pm.name, "separated", f"v_n={v:.6g} m/s"))
+            else:  # hard: binary collision at touch (eqs 2.2-2.4)
+                if x <= 0.0 and v > 0.0:
+                    if not rt.engaged:
+                        self._engage(rt, t, n, v, U, pm)
+                    impulses[k] = pm.m * (1.0 + pm.e_dry) * v
+                    rt.film = SEPARATED
+                    rt.bounced = True
+                    rt.n_rebounds += 1
+                    self._record_out(rt, t, n, U, pm, post=impulses[k])
+                    events.append((pm.name, "rebound", f"hard-sphere collision, v_n={v:.6g} m/s"))
+                if rt.film is SEPARATED and x > 0.0 and v > va:
+                    rt.film = APPROACH
+        if self.inject and any(impulses):
+            self._chain(t, kin, U, events, impulses)
+        return events, impulses
+
+    def post_impulse_speeds(self, kin: list, impulses: list) -> list:
+        """Approach speed of every pair after the normal impulses ``impulses`` (m/s)."""
+        du = [[0.0, 0.0, 0.0] for _ in range(self.n)]
+        for k, pm in enumerate(self.models):
+            J = impulses[k]
+            if J:
+                n = kin[k][1]
+                for c in range(3):
+                    du[pm.i][c] -= J * n[c] / pm.Mi
+                    du[pm.j][c] += J * n[c] / pm.Mj
+        out = []
+        for k, pm in enumerate(self.models):
+            n = kin[k][1]
+            di, dj = du[pm.i], du[pm.j]
+            out.append(kin[k][2] - ((dj[0] - di[0]) * n[0] + (dj[1] - di[1]) * n[1] + (dj[2] - di[2]) * n[2]))
+        return out
+
+    def _chain(self, t, kin, U, events, impulses, max_rounds=200):
+        """Resolve the impulses of one instant as a chain of binary collisions: an impulse
+        on one pair can make a neighbour approach faster than its rebound gap allows (the
+        bridged Stokes's-cradle targets at 10 um, touching hard spheres); such a pair
+        rebounds in the same instant, with J = m (1 + e_dry) v_n* from its post-impulse
+        speed v_n*, and so on until no pair in contact is approaching (eqs 2.2-2.4 series;
+        the theory's sequence of binary collisions, here within one step)."""
+        for _ in range(max_rounds):
+            vstar = self.post_impulse_speeds(kin, impulses)
+            hit = False
+            for k, pm in enumerate(self.models):
+                v = vstar[k]
+                if v <= 0.0:
+                    continue
+                x = kin[k][0]
+                rt = self.rt[k]
+                if pm.kind == "wet":
+                    if rt.film is SEPARATED or rt.film is AGGLOMERATED and x >= pm.x_f:
+                        continue
+                    if not rt.engaged and not x < pm.x_range:
+                        continue
+                    x_reb, crit = rebound_gap(pm, v)
+                    if x > x_reb:
+                        continue
+                    if not rt.engaged:
+                        self._engage(rt, t, kin[k][1], v, U, pm)
+                    rt.x_reb, rt.criterion = x_reb, crit
+                    rt.v_reb = v
+                    events.append((pm.name, "rebound", f"{crit} at x={x:.6g} m (x_reb={x_reb:.6g} m), "
+                                   f"v_n={v:.6g} m/s after a neighbour's impulse"))
+                elif pm.kind == "hard":
+                    if x > 0.0:
+                        continue
+                    if not rt.engaged:
+                        self._engage(rt, t, kin[k][1], v, U, pm)
+                    events.append((pm.name, "rebound", f"hard-sphere collision, v_n={v:.6g} m/s after a neighbour's impulse"))
+                else:
+                    continue
+                impulses[k] += pm.m * (1.0 + pm.e_dry) * v
+                rt.film = REBOUND if pm.kind == "wet" else SEPARATED
+                rt.bounced = True
+                rt.n_rebounds += 1
+                hit = True
+            if not hit:
+                return
+        raise RuntimeError(f"impulse chain did not settle in {max_rounds} rounds at t={t:.9g} s")
+
+    def _engage(self, rt, t, n, v, U, pm):
+        rt.engaged = True
+        rt.v_in = v
+        rt.t_in = t
+        rt.n_in = n
+        ui, uj = U[pm.i], U[pm.j]
+        rt.du_in = (uj[0] - ui[0], uj[1] - ui[1], uj[2] - ui[2])
+        rt.n_prev = n
+
+    def _record_out(self, rt, t, n, U, pm, post=0.0):
+        """Relative velocity u_j - u_i and normal at separation (post: an impulse applied
+        this step, added so the record is the post-collision value)."""
+        ui, uj = U[pm.i], U[pm.j]
+        s = post * (1.0 / pm.Mi + 1.0 / pm.Mj)
+        rt.du_out = (uj[0] - ui[0] + s * n[0], uj[1] - ui[1] + s * n[1], uj[2] - ui[2] + s * n[2])
+        rt.n_out = n
+        rt.t_out = t
+
+    def _track_rotation(self, pm, rt, kn, st):
+        """Doublet rotation angle beta (unwrapped, rad) and spin omega (rad/s) about z."""
+        n = kn[1]
+        p = rt.n_prev
+        rt.beta += math.atan2(p[0] * n[1] - p[1] * n[0], p[0] * n[0] + p[1] * n[1] + p[2] * n[2])
+        rt.n_prev = n
+        ui, uj = st.velocities[pm.i], st.velocities[pm.j]
+        d = kn[0] + pm.Ri + pm.Rj
+        rt.omega = (n[0] * (uj[1] - ui[1]) - n[1] * (uj[0] - ui[0])) / d
+
+    def _observe(self, pm, rt, k, x, n, v, U, events, t):
+        """Native-contact baseline: only watch touch and separation."""
+        if x < 0.0 and not rt.contact:
+            rt.contact = True
+            if not rt.engaged:
+                self._engage(rt, t, n, v, U, pm)
+            rt.film = REBOUND
+            events.append((pm.name, "contact", f"v_n={v:.6g} m/s (engine contact)"))
+        elif x >= 0.0 and rt.contact:
+            rt.contact = False
+            rt.film = SEPARATED
+            rt.bounced = True
+            self._record_out(rt, t, n, U, pm)
+            events.append((pm.name, "separated", f"v_n={v:.6g} m/s (engine contact)"))
+
+    def _wet(self, pm, rt, k, x, n, v, U, events, impulses, t, st):
+        va = self.v_arrest
+        if not rt.engaged:
+            if x < pm.x_range and v > va:
+                self._engage(rt, t, n, v, U, pm)
+                if pm.tangential:
+                    rt.omega0 = rt.omega = (n[0] * rt.du_in[1] - n[1] * rt.du_in[0]) / (x + pm.Ri + pm.Rj)
+                events.append((pm.name, "approach", f"film contact at x={x:.6g} m, v_n={v:.6g} m/s"))
+            else:
+                return
+        film = rt.film
+        if film is APPROACH:
+            if v > 0.0:
+                x_reb, crit = rebound_gap(pm, v)
+                rt.x_reb, rt.criterion = x_reb, crit
+            else:
+                x_reb = 0.0
+            new = next_film_state(film, x, v, x_reb, pm.x_f) if v > 0.0 else film
+            if new is REBOUND:
+                J = pm.m * (1.0 + pm.e_dry) * v
+                impulses[k] = J
+                rt.film = REBOUND
+                rt.bounced = True
+                rt.n_rebounds += 1
+                rt.v_reb = v
+                events.append((pm.name, "rebound", f"{rt.criterion} at x={x:.6g} m (x_reb={x_reb:.6g} m), v_n={v:.6g} m/s"))
+            elif v < va and self._lub_stops(pm, x, v, max(x_reb, pm.x_b)):
+                rt.film = AGGLOMERATED
+                rt.stuck = True
+                events.append((pm.name, "agglomerated", f"approach arrested at x={x:.6g} m, v_n={v:.6g} m/s"))
+        elif film is REBOUND:
+            if x >= pm.x_f:
+                rt.film = SEPARATED
+                self._record_out(rt, t, n, U, pm)
+                events.append((pm.name, "separated", f"at x={x:.6g} m, v_n={v:.6g} m/s"))
+            elif v >= 0.0 or (v > -va and not pm.bridge and self._lub_stops(pm, x, -v, None)):
+                rt.film = AGGLOMERATED
+                rt.stuck = True
+                events.append((pm.name, "agglomerated", f"rebound stopped at x={x:.6g} m, v_n={v:.6g} m/s"))
+        elif film is AGGLOMERATED:
+            if x >= pm.x_f:
+                rt.film = SEPARATED
+                self._record_out(rt, t, n, U, pm)
+                events.append((pm.name, "separated", f"after sticking, at x={x:.6g} m, v_n={v:.6g} m/s"))
+            elif v > va:
+                rt.film = APPROACH
+                events.append((pm.name, "approach", f"re-approach at x={x:.6g} m, v_n={v:.6g} m/s"))
+        else:  # SEPARATED
+            if v > va and x < pm.x_f:
+                rt.film = APPROACH
+                events.append((pm.name, "approach", f"fresh collision at x={x:.6g} m, v_n={v:.6g} m/s"))
+
+    @staticmethod
+    def _lub_stops(pm: PairModel, x: float, speed: float, x_target: float | None) -> bool:
+        """Would lubrication alone stop the pair before it gets to ``x_target``?  On a leg of
+        pure lubrication dv_n/dx depends on x only, so the speed it can remove between x
+        and x_target is K I (PHYSICS.md section 3): approach (x_target < x) and rebound
+        (x_target None: out to min(x_f, x_max)) alike."""
+        if x <= 0.0 or x >= pm.x_max:
+            return x_target is None and x < pm.x_f and speed <= 0.0
+        if x_target is None:
+            lo, hi = x, min(pm.x_f, pm.x_max)
+        else:
+            lo, hi = x_target, x
+        if lo >= hi:
+            return False
+        return speed < pm.K * lub_integral(lo, hi, pm.x_max)
+
+    # ---------------------------------------------------------- forces
+    def forces(self, st, kin: list, dt: float, impulses: list) -> tuple[list, list]:
+        """Forces and torques (N, N m) on every sphere for the step of length dt."""
+        n_b = self.n
+        fx = [0.0] * n_b
+        fy = [0.0] * n_b
+        fz = [0.0] * n_b
+        tx = [0.0] * n_b
+        ty = [0.0] * n_b
+        tz = [0.0] * n_b
+        if not self.inject:
+            zero = [(0.0, 0.0, 0.0)] * n_b
+            return zero, zero
+        models, rts = self.models, self.rt
+        self._dt_prev = dt
+        inv_dt = 1.0 / dt
+        # normal impulses per pair (rebound + lubrication), then explicit normal forces
+        J = list(impulses)
+        vstar = [kn[2] for kn in kin]
+        if any(impulses):
+            # velocity change of each body from the rebound impulses, then v_n* of all pairs
+            du = [[0.0, 0.0, 0.0] for _ in range(n_b)]
+            for k, pm in enumerate(models):
+                Jk = impulses[k]
+                if Jk:
+                    n = kin[k][1]
+                    for c in range(3):
+                        du[pm.i][c] -= Jk * n[c] / pm.Mi
+                        du[pm.j][c] += Jk * n[c] / pm.Mj
+            for k, pm in enumerate(models):
+                n = kin[k][1]
+                di, dj = du[pm.i], du[pm.j]
+                vstar[k] -= (dj[0] - di[0]) * n[0] + (dj[1] - di[1]) * n[1] + (dj[2] - di[2]) * n[2]
+        # lubrication: the step-averaged resistance over the gap this step traverses
+        act = []
+        for k, pm in enumerate(models):
+            rt = rts[k]
+            rt.F_n = rt.F_t = rt.F_c = 0.0
+            if pm.kind != "wet" or not pm.lubrication:
+                continue
+            c = lub_step_resistance(pm, kin[k][0], vstar[k], dt)
+            if c > 0.0:
+                act.append((k, c))
+        if act:
+            if len(act) == 1 or not self._coupled:
+                for k, c in act:
+                    J[k] += decay_impulse(c, vstar[k], models[k].m, dt)
+            else:
+                for k, Jk in _coupled_decay(models, kin, act, vstar, dt):
+                    J[k] += Jk
+        for k, pm in enumerate(models):
+            rt = rts[k]
+            x, n, v, u_t = kin[k]
+            F = J[k] * inv_dt
+            if pm.kind == "dry":
+                xi = -x
+                if xi > 0.0:
+                    Fd, new_state = self._laws[k].force(xi, v, rt.dry_state, pm.law_params)
+                    F += Fd
+                    rt.dry_pending = new_state
+                else:
+                    rt.dry_pending = self._laws[k].initial_state()
+            rt.F_n = F
+            rt.Fn_prev = F
+            if pm.bridge and rt.film is not SEPARATED:
+                Fc = bridge_force(pm, x)
+                rt.F_c = Fc
+                F -= Fc
+            if F:
+                i, j = pm.i, pm.j
+                ax, ay, az = F * n[0], F * n[1], F * n[2]
+                fx[i] -= ax
+                fy[i] -= ay
+                fz[i] -= az
+                fx[j] += ax
+                fy[j] += ay
+                fz[j] += az
+            # tangential lubrication at the contact point (inside the film only)
+            if pm.tangential and x < pm.x_max:
+                ut = math.sqrt(u_t[0] * u_t[0] + u_t[1] * u_t[1] + u_t[2] * u_t[2])
+                if ut > 0.0:
+                    xl = pm.x0 if pm.tangential_gap == "frozen" else (x if x > 1e-3 * pm.x_b else 1e-3 * pm.x_b)
+                    ct = 2.0 * math.pi * pm.mu * pm.a * math.log(2.0 * pm.a / xl)
+                    Wt = pm.W_t
+                    Jt = ut * -math.expm1(-ct * Wt * dt) / Wt
+                    s = Jt * inv_dt / ut  # force on j is -s u_t, on i +s u_t
+                    rt.F_t = Jt * inv_dt
+                    Fx, Fy, Fz = s * u_t[0], s * u_t[1], s * u_t[2]
+                    i, j = pm.i, pm.j
+                    fx[i] += Fx
+                    fy[i] += Fy
+                    fz[i] += Fz
+                    fx[j] -= Fx
+                    fy[j] -= Fy
+                    fz[j] -= Fz
+                    # torques: (Ri n) x F_i on i, (-Rj n) x F_j on j, F_j = -F_i: both (R n) x F_i
+                    Ri, Rj = pm.Ri, pm.Rj
+                    cx = n[1] * Fz - n[2] * Fy
+                    cy = n[2] * Fx - n[0] * Fz
+                    cz = n[0] * Fy - n[1] * Fx
+                    tx[i] += Ri * cx
+                    ty[i] += Ri * cy
+                    tz[i] += Ri * cz
+                    tx[j] += Rj * cx
+                    ty[j] += Rj * cy
+                    tz[j] += Rj * cz
+        forces = list(zip(fx, fy, fz))
+        torques = list(zip(tx, ty, tz))
+        return forces, torques
+
+    def commit(self) -> None:
+        """Accept the step: the dry laws' history states computed for it become current."""
+        for rt in self.rt:
+            rt.dry_state = rt.dry_pending
+
+    def pair_quantities(self) -> dict:
+        """Per-pair quantities for :meth:`runners.runlog.RunLog.step` (only when logging)."""
+        out = {}
+        for pm, rt in zip(self.models, self.rt):
+            q = {"gap": rt.x, "v_n": rt.v_n, "F_n": rt.F_n}
+            if pm.kind == "wet" and rt.x > 0.0:
+                xm = pm.x_max
+                frac = 1.0 - (rt.x / xm) ** 2 if rt.x < xm else 0.0
+                q["pressure"] = 3.0 * pm.mu * pm.a * rt.v_n / (rt.x * rt.x) * frac + P_ATM
+            if pm.tangential:
+                q.update(F_t=rt.F_t, beta=rt.beta, omega=rt.omega)
+            if pm.bridge:
+                q["F_c"] = rt.F_c
+            out[pm.name] = q
+        return out
+
+
+def _coupled_decay(models, kin, act, vstar, dt):
+    """Exact decay of the coupled pairs: v' = expm(-A C dt) v, impulses J = A^-1 (v - v').
+
+    A_pq = sum over shared bodies b of (G_pb . G_qb)/M_b with G_pb = +n_p for b = i_p and
+    -n_p for b = j_p (v_n = (u_i - u_j) . n), so A_pp = 1/m_p.  Pairs that share no body
+    with another active pair fall back to the one-pair decay.  Two coupled pairs use the
+    closed-form 2x2 exponential (real positive eigenvalues: A C is similar to the SPD
+    C^1/2 A C^1/2); larger groups use numpy.
+    """
+    ks = [k for k, _ in act]
+    cs = {k: c for k, c in act}
+    out = []
+    # group by shared bodies (union-find over the few active pairs)
+    groups: list[list[int]] = []
+    for k in ks:
+        bodies = {models[k].i, models[k].j}
+        merged = [g for g in groups if any(bodies & {models[q].i, models[q].j} for q in g)]
+        new = [k]
+        for g in merged:
+            groups.remove(g)
+            new += g
+        groups.append(new)
+    for g in groups:
+        if len(g) == 1:
+            k = g[0]
+            out.append((k, decay_impulse(cs[k], vstar[k], models[k].m, dt)))
+            continue
+        P = len(g)
+        A = [[0.0] * P for _ in range(P)]
+        for a_, p in enumerate(g):
+            pp, npv = models[p], kin[p][1]
+            for b_, q in enumerate(g):
+                pq, nq = models[q], kin[q][1]
+                s = 0.0
+                for body, sp in ((pp.i, 1.0), (pp.j, -1.0)):
+                    for body2, sq in ((pq.i, 1.0), (pq.j, -1.0)):
+                        if body == body2:
+                            M = pp.Mi if body == pp.i else pp.Mj
+                            s += sp * sq / M
+                A[a_][b_] = s * (npv[0] * nq[0] + npv[1] * nq[1] + npv[2] * nq[2])
+        v = [vstar[p] for p in g]
+        c = [cs[p] for p in g]
+        if P == 2:
+            b11, b12 = A[0][0] * c[0], A[0][1] * c[1]
+            b21, b22 = A[1][0] * c[0], A[1][1] * c[1]
+            mu_ = 0.5 * (b11 + b22)
+            det = b11 * b22 - b12 * b21
+            q = math.sqrt(max(mu_ * mu_ - det, 0.0))
+            Es = math.exp(-(mu_ - q) * dt)
+            Eb = math.exp(-(mu_ + q) * dt)
+            ch = 0.5 * (Es + Eb)  # e^{-mu dt} cosh(q dt)
+            sh = 0.5 * (Es - Eb) / q if q * dt > 1e-8 else dt * math.exp(-mu_ * dt)  # e^{-mu dt} sinh(q dt)/q
+            # Phi = ch I - sh (B - mu I)
+            p11 = ch - sh * (b11 - mu_)
+            p12 = -sh * b12
+            p21 = -sh * b21
+            p22 = ch - sh * (b22 - mu_)
+            d1 = v[0] - (p11 * v[0] + p12 * v[1])
+            d2 = v[1] - (p21 * v[0] + p22 * v[1])
+            detA = A[0][0] * A[1][1] - A[0][1] * A[1][0]
+            J1 = (A[1][1] * d1 - A[0][1] * d2) / detA
+            J2 = (-A[1][0] * d1 + A[0][0] * d2) / detA
+            out += [(g[0], J1), (g[1], J2)]
+        else:
+            import numpy as np
+
+            An = np.array(A)
+            Cs = np.sqrt(np.array(c))
+            S = Cs[:, None] * An * Cs[None, :]
+            w, V = np.linalg.eigh(S)
+            E = (V * np.exp(-w * dt)) @ V.T
+            Phi = (E / Cs[:, None]) * Cs[None, :]  # C^-1/2 expm(-S dt) C^1/2 = expm(-A C dt)
+            vv = np.array(v)
+            Jv = np.linalg.solve(An, vv - Phi @ vv)
+            out += [(p, float(Jp)) for p, Jp in zip(g, Jv)]
+    return out

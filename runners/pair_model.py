@@ -1,0 +1,182 @@
+"""Per-pair physics configuration built from a scene spec (the run loop's input).
+
+A :class:`PairModel` says, for one sphere pair of a rig, which interactions are on and
+with which parameters (PHYSICS.md sections 2-5):
+
+- ``kind``: ``'wet'`` (lubrication + rebound criteria + dry restitution, optionally
+  tangential lubrication and a capillary bridge), ``'dry'`` (a soft-sphere law of
+  :data:`forces.dry.DRY_LAWS`, overlap xi = -x) or ``'hard'`` (the hard-sphere law of the
+  dry cradle: an instantaneous binary collision with e_dry at touch, eqs 2.2-2.4);
+- the film: ``x0`` (gap at first film contact), ``x_f`` (separation gap), ``x_max`` (film
+  end in the lubrication law).  A fresh coating has x0 = x_f = x_max; the bridged 2-3 pair
+  of the Stokes's cradle starts at x0_23 with x_f = x_max = xf_23 (= x_excess, ch. 3.4.3);
+  in ``oblique-free`` lubrication acts only inside x0 (x_max = x0) while the pair separates
+  at the bridge's rupture gap 2a V*^(1/3) (x_f = x_rupture, ch. 6.4);
+- the rebound criteria (x_gt with the current v_n and ``x_gt_form``, x_r if ``elastohydro``,
+  x_b), ``e_dry``;
+- tangential lubrication (oblique scenes; gap in the log frozen at x0 or instantaneous);
+- the capillary bridge (oblique-free only; Mikami regression, rupture).
+
+Centrifugal, Coriolis and string forces are *not* pair physics here: in the engine scenes
+they emerge from the rigid bodies and the strings (PHYSICS.md section 5).  The
+``published_factors`` option of the oblique scenes changes only the capillary prefactor in
+the engine (the sphere-mass factor in the centrifugal/Coriolis terms of the source's
+reduced equations has no engine counterpart: the engine's dynamics are Newton's).
+
+Everything is plain picklable data; the dry law is kept by name and looked up in
+:data:`forces.dry.DRY_LAWS` by the force code.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from forces.capillary import rupture_distance
+from forces.geometry import reduced_mass, reduced_radius
+from forces.lubrication import velocity_change_scale
+from scenes.params import ParameterError
+from scenes.rig import Rig
+from scenes.spec import SceneSpec
+
+WET_SCENES = ("stokes-cradle", "wet-pair", "oblique-pendulum", "oblique-free")
+
+
+@dataclass(frozen=True)
+class PairModel:
+    """Physics of one pair (i, j) of a rig; SI units throughout.
+
+    Geometry and inertia: radii ``Ri``, ``Rj`` (m), masses ``Mi``, ``Mj`` (kg), moments of
+    inertia ``Ii``, ``Ij`` (kg m^2), reduced radius ``a`` and reduced mass ``m``.
+    """
+
+    name: str
+    i: int
+    j: int
+    kind: str  # 'wet' | 'dry' | 'hard'
+    Ri: float
+    Rj: float
+    Mi: float
+    Mj: float
+    Ii: float
+    Ij: float
+    a: float
+    m: float
+    e_dry: float
+    # ---- wet film
+    mu: float = 0.0
+    x0: float = 0.0
+    x_f: float = 0.0
+    x_max: float = 0.0
+    p_gt: float = math.inf
+    x_b: float = 0.0
+    x_gt_form: str = "exact"
+    E: float | None = None  # set only when the elastohydrodynamic criterion is on
+    nu: float | None = None
+    lubrication: bool = False
+    #: 6 pi mu a^2 / m (1/s): converts the lubrication integral I into a change of v_n
+    K: float = 0.0
+    # ---- tangential lubrication
+    tangential: bool = False
+    tangential_gap: str = "frozen"  # 'frozen' (x0 in the log, the source) | 'instantaneous'
+    # ---- capillary bridge
+    bridge: bool = False
+    sigma: float = 0.0
+    volume_star: float = 0.0
+    contact_angle: float = 0.0  # rad
+    published_capillary: bool = False
+    x_rupture: float = 0.0
+    # ---- dry contact
+    law: str | None = None
+    law_params: dict[str, Any] = field(default_factory=dict)
+    #: estimated binary contact time (s) at the reference speed (dry pairs; dt rule)
+    t_contact: float = 0.0
+    # ---- interaction range: the pair needs fine steps while x < x_range
+    x_range: float = 0.0
+
+    @property
+    def W_t(self) -> float:
+        """Inverse effective mass of the relative tangential motion of the two contact
+        points under an equal and opposite tangential force at the contact (1/kg):
+        1/Mi + 1/Mj + Ri^2/Ii + Rj^2/Ij (= 7/M for equal solid spheres)."""
+        return 1.0 / self.Mi + 1.0 / self.Mj + self.Ri**2 / self.Ii + self.Rj**2 / self.Ij
+
+
+def _pair_name(i: int, j: int) -> str:
+    return f"{i + 1}{j + 1}"
+
+
+def pair_models(spec: SceneSpec, rig: Rig, v_ref: float | None = None) -> tuple[PairModel, ...]:
+    """The :class:`PairModel` of every pair in ``rig.pairs`` for the scene ``spec``.
+
+    ``v_ref`` (m/s) is the reference approach speed used for the dry contact-time estimate
+    (default: the scene's impact speed)."""
+    sc = spec.scene
+    v_ref = float(spec.v_imp if v_ref is None else v_ref)
+    pairs = rig.pairs or tuple((k, k + 1) for k in range(len(rig.spheres) - 1))
+    out = []
+    for (i, j) in pairs:
+        si, sj = rig.spheres[i], rig.spheres[j]
+        base = dict(
+            name=_pair_name(i, j), i=i, j=j, Ri=si.radius, Rj=sj.radius, Mi=si.mass, Mj=sj.mass,
+            Ii=si.inertia, Ij=sj.inertia, a=reduced_radius(si.radius, sj.radius),
+            m=reduced_mass(si.mass, sj.mass), e_dry=spec.e_dry,
+        )
+        if sc == "newtons-cradle":
+            out.append(_dry_pair(spec, base, v_ref))
+        elif sc in WET_SCENES:
+            out.append(_wet_pair(spec, base, (i, j)))
+        else:
+            raise ParameterError(f"parameter scene={sc!r} is not allowed: no pair model for it "
+                                 f"(allowed: newtons-cradle, {', '.join(WET_SCENES)}; unit: -)")
+    return tuple(out)
+
+
+def _dry_pair(spec: SceneSpec, base: dict, v_ref: float) -> PairModel:
+    law = spec["law"]
+    if law == "hard":
+        return PairModel(kind="hard", x_range=0.0, **base)
+    from forces.dry import dry_law
+
+    dl = dry_law(law)
+    params = dl.parameters(spec["material"], spec.radius, base["m"])
+    t_c = float(dl.contact_time_scale(params, max(v_ref, 1e-6)))
+    return PairModel(kind="dry", law=law, law_params=params, t_contact=t_c, x_range=0.0, **base)
+
+
+def _wet_pair(spec: SceneSpec, base: dict, ij: tuple[int, int]) -> PairModel:
+    sc = spec.scene
+    mat = spec.material
+    mu = float(spec["mu"])
+    elastic = bool(spec.get("elastohydro", True))
+    kw: dict[str, Any] = dict(
+        mu=mu, p_gt=float(spec["p_gt"]), x_b=float(spec["x_b"]), x_gt_form=spec.get("x_gt_form", "exact"),
+        E=mat.E if elastic else None, nu=mat.nu if elastic else None, lubrication=True,
+        K=float(velocity_change_scale(mu, base["a"], base["m"])),
+    )
+    if sc == "stokes-cradle":
+        if ij == (0, 1):
+            x0 = float(spec["x0_12"])
+            x_f = x_max = x0
+        else:
+            x0 = float(spec["x0_23"])
+            x_f = x_max = float(spec["xf_23"])
+    elif sc == "wet-pair":
+        x0 = float(spec["x0"])
+        xf = spec.get("xf")
+        x_f = x_max = x0 if xf is None else float(xf)
+    else:  # oblique scenes
+        x0 = float(spec["x0"])
+        x_f = x_max = x0
+        kw.update(tangential=True, tangential_gap=spec.get("tangential_gap", "frozen"))
+    x_range = x_max
+    if sc == "oblique-free":
+        V = float(spec["bridge_volume"])
+        x_rup = float(rupture_distance(base["a"], V))
+        kw.update(bridge=True, sigma=float(spec["sigma"]), volume_star=V,
+                  contact_angle=math.radians(float(spec.get("contact_angle") or 0.0)),
+                  published_capillary=bool(spec.get("published_factors", False)), x_rupture=x_rup)
+        x_f = max(x_rup, x0)  # separation at rupture; lubrication only inside x0
+        x_max = x0
+        x_range = x_f
+    return PairModel(kind="wet", x0=x0, x_f=x_f, x_max=x_max, x_range=x_range, **kw, **base)

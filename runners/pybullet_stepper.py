@@ -1,0 +1,150 @@
+"""PyBullet back-end of the :class:`runners.stepper.Stepper` face.
+
+- its own DIRECT client per stepper (no GUI, no process-global state), disconnected by
+  ``close()``;
+- world from :func:`scenes.pybullet_builder.build_pybullet_world` (free spheres, zero
+  damping, sphere-sphere collisions filtered off unless ``native_contacts``);
+- strings: one-sided springs computed here from the positions at the start of each step,
+  F = -k max(d - L, 0) d_hat towards the pivot, applied at the sphere centre (no torque).
+  This is what MuJoCo's dead-band tendon spring does too (evaluated at the step's start
+  position and integrated by semi-implicit Euler), so both engines integrate the same
+  equations the same way;
+- ``push()`` stores the forces and torques; ``step()`` applies them, plus the string forces,
+  with ``applyExternalForce`` at the body's *world* centre of mass in ``WORLD_FRAME`` (any
+  other point adds a torque) and ``applyExternalTorque`` in ``WORLD_FRAME``, then calls
+  ``stepSimulation``.  PyBullet clears external forces after every step, so they are
+  re-applied each step; the last pushed values are held until the next ``push`` - the
+  same semantics as MuJoCo's persistent ``xfrc_applied``;
+- ``step(dt)`` sets ``fixedTimeStep`` (only when dt changes) with no sub-steps.
+
+PyBullet has no instability detector: ``state()`` raises :class:`EngineUnstable` if a
+position or velocity is not finite.
+"""
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import pybullet as pb
+
+from runners.stepper import EngineUnstable
+from runners.stepper import BodyState
+from scenes.pybullet_builder import build_pybullet_world
+from scenes.rig import Rig
+
+__all__ = ["PybulletStepper", "EngineUnstable"]
+
+_ZERO = (0.0, 0.0, 0.0)
+
+
+class PybulletStepper:
+    """Stepper for a :class:`~scenes.rig.Rig` in PyBullet (see the module docstring)."""
+
+    def __init__(self, rig: Rig, native_contacts: bool = False):
+        self.rig = rig
+        self.n_bodies = len(rig.spheres)
+        self.client = pb.connect(pb.DIRECT)
+        if self.client < 0:
+            raise RuntimeError("could not start a PyBullet DIRECT client")
+        self.body_ids = build_pybullet_world(rig, self.client, native_contacts,
+                                             e_dry=rig.meta.get("e_dry"))
+        self._strings = [(st.sphere, st.pivot[0], st.pivot[1], st.pivot[2], st.length, st.stiffness)
+                         for st in rig.strings]
+        self._forces = [_ZERO] * self.n_bodies
+        self._torques = [_ZERO] * self.n_bodies
+        self._dt = None
+        self._t = 0.0
+        self._pos_cache = None
+        # bound call targets for the per-step path
+        self._pos_orn = pb.getBasePositionAndOrientation
+        self._vel = pb.getBaseVelocity
+        self._force = pb.applyExternalForce
+        self._torque = pb.applyExternalTorque
+        self._step = pb.stepSimulation
+        self._world = pb.WORLD_FRAME
+
+    @property
+    def time(self) -> float:
+        """Simulated time (s)."""
+        return self._t
+
+    def state(self) -> BodyState:
+        cid, po, ve = self.client, self._pos_orn, self._vel
+        pos, vel, ang = [], [], []
+        for bid in self.body_ids:
+            p = po(bid, cid)[0]  # positional client id: keyword arguments cost ~0.4 us a call
+            v, w = ve(bid, cid)
+            if not math.isfinite(p[0] + p[1] + p[2] + v[0] + v[1] + v[2]):
+                raise EngineUnstable(
+                    f"PyBullet state of {self.rig.spheres[len(pos)].name} is not finite at t={self._t:.9g} s "
+                    f"(rig {self.rig.name!r}): position {p}, velocity {v}; use a smaller dt"
+                )
+            pos.append(p)
+            vel.append(v)
+            ang.append(w)
+        self._pos_cache = pos  # valid until the next step: saves re-reading them in step()
+        return BodyState(self._t, pos, vel, ang)
+
+    def push(self, forces: Sequence, torques: Sequence) -> None:
+        """Hold world-frame ``forces`` (N) and ``torques`` (N m) on the spheres' centres
+        over the following steps (until the next push)."""
+        self._forces = forces
+        self._torques = torques
+
+    def _positions(self):
+        cid, po = self.client, self._pos_orn
+        return [po(bid, cid)[0] for bid in self.body_ids]
+
+    def step(self, dt: float) -> None:
+        cid = self.client
+        if dt != self._dt:
+            if not dt > 0.0:
+                raise ValueError(f"dt={dt!r} must be positive (s)")
+            pb.setPhysicsEngineParameter(fixedTimeStep=dt, numSubSteps=0, physicsClientId=cid)
+            self._dt = dt
+        pos = self._pos_cache
+        if pos is None:
+            pos = self._positions()
+        fx = [[f[0], f[1], f[2]] for f in self._forces]
+        for i, px, py, pz, L, k in self._strings:
+            p = pos[i]
+            dx, dy, dz = p[0] - px, p[1] - py, p[2] - pz
+            d = math.sqrt(dx * dx + dy * dy + dz * dz)
+            if d > L:
+                c = -k * (d - L) / d
+                f = fx[i]
+                f[0] += c * dx
+                f[1] += c * dy
+                f[2] += c * dz
+        world, force, torque = self._world, self._force, self._torque
+        for bid, p, f, t in zip(self.body_ids, pos, fx, self._torques):
+            # at the body's world centre of mass, world frame: no spurious torque
+            force(bid, -1, f, p, world, cid)
+            if t[0] or t[1] or t[2]:
+                torque(bid, -1, t, world, cid)
+        self._step(cid)
+        self._pos_cache = None
+        self._t += dt
+
+    def string_tensions(self) -> list[float]:
+        """Tension of every string, in ``rig.strings`` order: k max(d - L, 0) (N)."""
+        pos = self._positions()
+        out = []
+        for i, px, py, pz, L, k in self._strings:
+            p = pos[i]
+            d = math.sqrt((p[0] - px) ** 2 + (p[1] - py) ** 2 + (p[2] - pz) ** 2)
+            out.append(k * (d - L) if d > L else 0.0)
+        return out
+
+    def close(self) -> None:
+        if self.client is not None and self.client >= 0:
+            try:
+                pb.disconnect(physicsClientId=self.client)
+            finally:
+                self.client = None
+
+    def __del__(self):  # best effort: never leak a physics server
+        try:
+            self.close()
+        except Exception:
+            pass

@@ -1,0 +1,495 @@
+"""A :class:`runners.runlog.RunLog` that writes a Rerun recording (``.rrd``) of a run.
+
+One file per run, written through its own :class:`rerun.RecordingStream` (no global
+recording, no viewer, no network).  Layout of the recording:
+
+``run/spec``            static, JSON text: scene, engine, preset, interactions, parameters.
+``run/result``          static, JSON text: the final :class:`runners.result.RunResult`.
+``run/t``               float64 scalar: the exact sim time (s) of every accepted step.
+``pairs/<p>/<q>``       float64 scalars, every step: ``gap`` (m), ``v_n`` (m/s),
+                        ``pressure`` (Pa), ``F_n``/``F_t``/``F_c`` (N), ``beta`` (rad),
+                        ``omega``/``xi`` (rad/s) -- whichever the run loop passes.
+``events``              TextLog, one row per film-state change / outcome; each row also
+                        carries ``event_t`` (exact float64 s), ``event_pair``, ``event_kind``,
+                        ``event_detail`` components, so nothing is parsed back from text.
+``rig``                 3-D: ``rig/spheres`` (Ellipsoids3D, radii static, centres per
+                        frame), ``rig/strings`` (pivot-to-centre line strips per frame),
+                        ``rig/pivots`` (static points); z up, metres.
+
+Timelines: ``sim_time`` (a duration, i.e. integer nanoseconds: the viewer's time axis) and
+``step`` (the accepted-step index, exact).  ``sim_time`` cannot resolve sub-nanosecond
+steps; the exact float64 times are in ``run/t`` and ``event_t``.
+
+Cost and buffering.  A single ``rr.log`` call costs tens of microseconds, more than an
+engine step, so :meth:`RerunLog.step` only appends to Python lists; the buffer is turned
+into columns and sent with ``send_columns`` every ``chunk_steps`` steps (memory stays
+bounded) and at :meth:`RerunLog.end`.
+
+Decimation rule (3-D frames only).  Scalars and events are never decimated: every
+accepted step is in ``pairs/*`` and ``run/t``, every event is in ``events``.  A 3-D frame
+is kept for a step when any of these holds:
+
+1. it is the first or the last step of the run;
+2. it is the first step in its ``1/max_frames_per_s`` slot of sim time;
+3. it is the last step logged before an event, or the first one after it;
+4. within its buffered chunk it holds a pair's minimum gap or maximum ``|F_n|`` /
+   pressure (so the global extremes always have a frame, whatever the chunking).
+
+So at most ``max_frames_per_s`` frames per simulated second come from rule 2, plus at most
+two per event and a few per chunk; ``max_frames_per_s=None`` keeps every step.  Only the
+kept positions are ever converted to arrays, so the 3-D part costs almost nothing per step.
+"""
+from __future__ import annotations
+
+import json
+import math
+import operator
+import os
+from itertools import compress, repeat
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from runners.runlog import RunLog
+from scenes.params import ParameterError
+
+APPLICATION_ID = "stokes-cradle"
+
+#: pair quantities the run loop may pass: name -> (label, unit)
+PAIR_QUANTITIES: dict[str, tuple[str, str]] = {
+    "gap": ("surface gap", "m"),
+    "v_n": ("approach speed", "m/s"),
+    "pressure": ("axis pressure", "Pa"),
+    "F_n": ("normal force (repulsive +)", "N"),
+    "F_t": ("tangential force magnitude", "N"),
+    "F_c": ("capillary force", "N"),
+    "beta": ("angle beta", "rad"),
+    "omega": ("omega", "rad/s"),
+    "xi": ("xi", "rad/s"),
+}
+
+#: time-series views of the blueprint: title -> quantities plotted together
+_PLOT_GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("gap (m)", ("gap",)),
+    ("approach speed v_n (m/s)", ("v_n",)),
+    ("axis pressure (Pa)", ("pressure",)),
+    ("forces F_n, F_t, F_c (N)", ("F_n", "F_t", "F_c")),
+    ("beta (rad)", ("beta",)),
+    ("omega, xi (rad/s)", ("omega", "xi")),
+)
+
+_SPHERE_COLORS = [(200, 200, 210), (230, 150, 60), (90, 160, 230), (120, 200, 120), (210, 110, 200)]
+
+
+def _utc_stamp(now: datetime | None = None) -> str:
+    now = datetime.now(timezone.utc) if now is None else now
+    if now.tzinfo is None:
+        now = now.replace(tzinfo=timezone.utc)
+    return now.astimezone(timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+
+
+def default_log_path(scene: str, engine: str, now: datetime | None = None, directory: str | Path = "logs") -> Path:
+    """``logs/<scene>-<engine>-<UTC time>.rrd`` (UTC time like ``20261212T235901Z``).
+
+    If that file already exists, ``-2``, ``-3``, ... is appended before ``.rrd``: an
+    existing log is never chosen.  ``now`` (a datetime; naive means UTC) is for tests.
+    """
+    directory = Path(directory)
+    stem = f"{scene}-{engine}-{_utc_stamp(now)}"
+    path = directory / f"{stem}.rrd"
+    n = 2
+    while path.exists():
+        path = directory / f"{stem}-{n}.rrd"
+        n += 1
+    return path
+
+
+def _part_path(path: Path) -> Path:
+    """A fresh partial-file name next to ``path`` (a random tag, so a partial file left by
+    an earlier crashed run is never reused or deleted)."""
+    return path.with_name(f"{path.name}.{os.urandom(4).hex()}.part")
+
+
+def _place(part: Path, path: Path, force: bool) -> Path:
+    """Move the finished ``part`` to ``path``.  Without ``force`` an existing ``path`` (a
+    file that appeared while the run was going) is never replaced: the log goes to
+    ``<stem>-2.rrd``, ``-3``, ... instead, and that path is returned."""
+    if force:
+        os.replace(part, path)
+        return path
+    candidate, n = path, 2
+    while True:
+        try:
+            os.link(part, candidate)      # atomic: fails if the name exists
+        except FileExistsError:
+            candidate = path.with_name(f"{path.stem}-{n}{path.suffix}")
+            n += 1
+            continue
+        except OSError:                   # no hard links on this file system
+            if candidate.exists():
+                candidate = path.with_name(f"{path.stem}-{n}{path.suffix}")
+                n += 1
+                continue
+            os.replace(part, candidate)
+            return candidate
+        os.unlink(part)
+        return candidate
+
+
+def _ns(t: np.ndarray) -> np.ndarray:
+    """Seconds (float64) to rounded integer nanoseconds as timedelta64[ns] (rerun's own
+    ``TimeColumn`` truncates float arrays; ``set_time`` rounds: we round everywhere)."""
+    return np.rint(np.asarray(t, dtype=np.float64) * 1e9).astype(np.int64).astype("timedelta64[ns]")
+
+
+def _jsonable(value: Any) -> Any:
+    """Strict-JSON-safe copy (numpy scalars to Python, NaN/inf to None, tuples to lists)."""
+    if isinstance(value, Mapping):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if hasattr(value, "item") and not isinstance(value, (str, bytes)):
+        try:
+            value = value.item()
+        except (TypeError, ValueError):
+            return str(value)
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    return str(value)
+
+
+class RerunLog(RunLog):
+    """Write a run to the Rerun file ``path``.
+
+    path: target ``.rrd``; parent folders are created.  An existing file is refused
+      (:class:`scenes.params.ParameterError`) unless ``force=True``.  While the run is
+      being written the data go to ``<path>.<tag>.part``, moved to ``path`` by :meth:`end`,
+      so a forced overwrite replaces the old file only once the new one is complete; if
+      ``path`` appeared meanwhile and ``force`` is off, the log goes to ``<stem>-2.rrd``
+      (``self.path`` is always where the log is).
+    max_frames_per_s: at most this many time-slot 3-D frames per simulated second (rule 2
+      of the module's decimation rule); ``None`` keeps every step in 3-D.
+    chunk_steps: steps buffered before a chunk is sent (bounds memory).
+    """
+
+    def __init__(self, path: str | Path, force: bool = False, *, max_frames_per_s: float | None = 2000.0,
+                 chunk_steps: int = 20000) -> None:
+        self.path = Path(path)
+        self.force = bool(force)
+        if self.path.is_dir():
+            raise ParameterError(f"log path {self.path} is a folder: give a file name ending in .rrd")
+        if self.path.exists() and not self.force:
+            raise ParameterError(f"log file {self.path} already exists: not overwriting it; "
+                                 "choose another path, or pass --force to replace it")
+        if max_frames_per_s is not None and not max_frames_per_s > 0:
+            raise ParameterError(f"max_frames_per_s={max_frames_per_s!r} is not allowed: expected > 0 (unit: 1/s) or None")
+        if chunk_steps < 2:
+            raise ParameterError(f"chunk_steps={chunk_steps!r} is not allowed: expected at least 2")
+        self.max_frames_per_s = max_frames_per_s
+        self.chunk_steps = int(chunk_steps)
+        self._rec = None
+        self._closed = False
+        self.stats: dict[str, Any] = {"steps": 0, "frames": 0, "events": 0, "chunks": 0}
+
+    # ------------------------------------------------------------------ hooks
+    def begin(self, spec: Any, engine: str, rig: Any = None) -> None:
+        """Open the recording and write the static part: parameters, rig geometry."""
+        import rerun as rr
+
+        self._rr = rr
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._part = _part_path(self.path)
+        self.spec, self.engine, self.rig = spec, str(engine), rig
+        rec = rr.RecordingStream(APPLICATION_ID, recording_id=os.urandom(16).hex(), send_properties=True)
+        rec.save(self._part)
+        self._rec = rec
+        scene = getattr(spec, "scene", str(spec))
+        preset = getattr(spec, "preset", None)
+        rec.send_recording_name(f"{scene}{' [' + preset + ']' if preset else ''} on {self.engine}")
+
+        # buffers (one entry per accepted step since the last flush)
+        self._t: list[float] = []
+        self._pos: list[tuple] = []
+        self._pairs: dict[str, tuple[list[int], list[dict]]] = {}  # pair -> (buffer indices, quantities)
+        self._events: list[tuple] = []
+        self._forced: set[int] = set()   # global step indices whose 3-D frame must be kept
+        self._n0 = 0                     # global index of the first buffered step
+        self._keep_next = True           # rule 1: the first step
+        self._last_bin = None            # rule 2 state
+        self._seen: set[tuple[str, str]] = set()
+        self._span: list[float] = []     # first and last step time (s)
+        self._pair_names: list[str] = []
+
+        info = {
+            "scene": scene,
+            "engine": self.engine,
+            "preset": preset,
+            "interactions": list(getattr(spec, "interactions", ()) or ()),
+            "params": _jsonable(dict(getattr(spec, "values", {}) or {})),
+            "rig": self._rig_record(rig),
+            "log": {"max_frames_per_s": self.max_frames_per_s, "chunk_steps": self.chunk_steps, "rerun_sdk": rr.__version__},
+        }
+        rec.log("run/spec", rr.TextDocument(json.dumps(info, indent=1), media_type=rr.MediaType.TEXT), static=True)
+        rec.log("run/t", rr.SeriesLines(names="sim time of each step (s)"), static=True)
+        rec.log("rig", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+
+        self._radii = None
+        self._radius_default = None
+        if rig is not None and getattr(rig, "spheres", None):
+            self._radii = [float(s.radius) for s in rig.spheres]
+            names = [s.name for s in rig.spheres]
+            n = len(names)
+            rec.log("rig/spheres", rr.Ellipsoids3D.from_fields(
+                half_sizes=[(r, r, r) for r in self._radii], labels=names,
+                colors=[_SPHERE_COLORS[i % len(_SPHERE_COLORS)] for i in range(n)],
+                fill_mode=rr.components.FillMode.Solid), static=True)
+            strings = tuple(getattr(rig, "strings", ()) or ())
+            self._strings = [(tuple(map(float, s.pivot)), int(s.sphere)) for s in strings]
+            if strings:
+                rec.log("rig/pivots", rr.Points3D([p for p, _ in self._strings], radii=0.002,
+                                                  labels=[s.name for s in strings]), static=True)
+                rec.log("rig/strings", rr.LineStrips3D.from_fields(radii=0.0005, colors=(160, 160, 160)),
+                        static=True)
+            self._pair_names = [f"{i + 1}{j + 1}" for i, j in getattr(rig, "pairs", ())]
+        else:
+            self._strings = []
+            try:
+                self._radius_default = float(spec.radius)
+            except (AttributeError, KeyError, TypeError, ValueError):
+                self._radius_default = None
+
+    def step(self, t: float, positions: Sequence, pairs: Mapping[str, Mapping[str, float]]) -> None:
+        """Buffer one accepted step (cheap: list appends; see the module docstring)."""
+        if len(self._t) >= self.chunk_steps:
+            self._flush(final=False)
+        i = len(self._t)
+        self._t.append(t)
+        if isinstance(positions, np.ndarray):  # rows of an array could be views of a reused buffer
+            positions = positions.tolist()
+        self._pos.append(tuple(positions))
+        if pairs:
+            buf = self._pairs
+            for name, quantities in pairs.items():
+                entry = buf.get(name)
+                if entry is None:
+                    entry = buf[name] = ([], [])
+                entry[0].append(i)
+                entry[1].append(dict(quantities))  # a copy: the caller may reuse its dicts
+
+    def event(self, t: float, pair: str, kind: str, detail: str = "") -> None:
+        """Buffer an event; the 3-D frames just before and after it are kept (rule 3)."""
+        if self._rec is None or self._closed:
+            return
+        n = self._n0 + len(self._t)  # index the next step will get
+        if t is None:                # no time given: the last step's
+            t = self._t[-1] if self._t else (self._span[1] if self._span else 0.0)
+        # on the 'step' timeline the event sits on the step logged at its time, if that
+        # step came before the event, else on the next step
+        at = n - 1 if self._t and self._t[-1] == t else n
+        self._events.append((float(t), str(pair) if pair is not None else "", str(kind),
+                             "" if detail is None else str(detail), at))
+        if self._t:
+            self._forced.add(n - 1)      # the step at (just before) the event
+        self._forced.add(n)              # the first step after it
+
+    def end(self, result: Any) -> None:
+        """Write everything buffered, the result record and the blueprint; close the file."""
+        if self._rec is None or self._closed:
+            return
+        rr, rec = self._rr, self._rec
+        try:
+            self._flush(final=True)
+            record = result.to_dict() if hasattr(result, "to_dict") else _jsonable(result)
+            rec.log("run/result", rr.TextDocument(json.dumps(_jsonable(record), indent=1),
+                                                  media_type=rr.MediaType.TEXT), static=True)
+            rec.send_blueprint(self._blueprint(), make_active=True, make_default=True)
+        finally:
+            self._closed = True
+            rec.flush()
+            rec.disconnect()  # finalises the file sink (writes the footer)
+            self._rec = None
+            self.path = _place(self._part, self.path, self.force)
+
+    def close(self) -> None:
+        """Write what is buffered and close the file without a result (e.g. after an
+        exception in the run loop); :meth:`end` is the normal way."""
+        if self._rec is not None and not self._closed:
+            self.end({"outcome": "incomplete", "note": "the run ended without a result"})
+
+    # --------------------------------------------------------------- internals
+    @staticmethod
+    def _rig_record(rig: Any) -> dict | None:
+        if rig is None:
+            return None
+        return _jsonable({
+            "name": getattr(rig, "name", None),
+            "spheres": [{"name": s.name, "radius": s.radius, "mass": s.mass, "position": s.position,
+                         "velocity": s.velocity} for s in getattr(rig, "spheres", ())],
+            "strings": [{"name": s.name, "sphere": s.sphere, "pivot": s.pivot, "length": s.length}
+                        for s in getattr(rig, "strings", ())],
+            "pairs": [list(p) for p in getattr(rig, "pairs", ())],
+            "gravity": getattr(rig, "gravity", None),
+            "meta": getattr(rig, "meta", None),
+        })
+
+    def _flush(self, final: bool) -> None:
+        """Send the buffered steps and events as columns and clear the buffers."""
+        rr, rec = self._rr, self._rec
+        n = len(self._t)
+        if n:
+            t = np.asarray(self._t, dtype=np.float64)
+            self._span = [self._span[0] if self._span else float(t[0]), float(t[-1])]
+            steps = np.arange(self._n0, self._n0 + n, dtype=np.int64)
+            index = [rr.TimeColumn("step", sequence=steps), rr.TimeColumn("sim_time", duration=_ns(t))]
+            rec.send_columns("run/t", indexes=index, columns=rr.Scalars.columns(scalars=t))
+            extremes = self._send_pairs(t, steps)
+            self._send_frames(t, steps, extremes, final)
+            self.stats["steps"] += n
+            self.stats["chunks"] += 1
+        if self._events:
+            ev = self._events
+            index = [rr.TimeColumn("step", sequence=np.array([e[4] for e in ev], dtype=np.int64)),
+                     rr.TimeColumn("sim_time", duration=_ns([e[0] for e in ev]))]
+            texts = [f"{kind} pair {pair} at t={t!r} s" + (f": {detail}" if detail else "")
+                     for t, pair, kind, detail, _ in ev]
+            levels = ["WARN" if kind == "unstable" else "INFO" for _, _, kind, _, _ in ev]
+            columns = [*rr.TextLog.columns(text=texts, level=levels),
+                       *rr.AnyValues.columns(event_t=np.array([e[0] for e in ev], dtype=np.float64),
+                                             event_pair=[e[1] for e in ev], event_kind=[e[2] for e in ev],
+                                             event_detail=[e[3] for e in ev])]
+            rec.send_columns("events", indexes=index, columns=columns)
+            self.stats["events"] += len(ev)
+            self._events = []
+        self._n0 += n
+        self._t, self._pos, self._pairs = [], [], {}
+        self._forced = {i for i in self._forced if i >= self._n0}
+
+    def _send_pairs(self, t: np.ndarray, steps: np.ndarray) -> set[int]:
+        """Columns per pair quantity (only the steps where it is present); returns the
+        buffered-local indices of each pair's extremes (rule 4)."""
+        rr, rec = self._rr, self._rec
+        cols: list[tuple[str, str, Any, Any]] = []
+        for pair, (rows, dicts) in self._pairs.items():
+            rows_a = np.asarray(rows, dtype=np.int64)
+            names = list(dict.fromkeys(dicts[0]))
+            names += sorted(set().union(*dicts).difference(names))  # quantities that come and go
+            for q in names:  # every pass below runs at C speed (map/compress), not per-step Python
+                present = np.fromiter(map(operator.contains, dicts, repeat(q)), bool, count=len(dicts))
+                if present.all():
+                    chosen, idx = dicts, rows_a
+                else:
+                    chosen, idx = list(compress(dicts, present)), rows_a[present]
+                cols.append((pair, q, idx, list(map(operator.itemgetter(q), chosen))))
+        extremes: set[int] = set()
+        for pair, q, idx, vals in cols:
+            idx_a = np.asarray(idx, dtype=np.int64)
+            v = np.asarray(vals, dtype=np.float64)  # None -> NaN (a gap in the plot)
+            if (pair, q) not in self._seen:
+                self._seen.add((pair, q))
+                if pair not in self._pair_names:
+                    self._pair_names.append(pair)
+                label, unit = PAIR_QUANTITIES.get(q, (q, ""))
+                rec.log(f"pairs/{pair}/{q}", rr.SeriesLines(names=f"{pair} {q} ({unit})" if unit else f"{pair} {q}"),
+                        static=True)
+            rec.send_columns(f"pairs/{pair}/{q}",
+                             indexes=[rr.TimeColumn("step", sequence=steps[idx_a]),
+                                      rr.TimeColumn("sim_time", duration=_ns(t[idx_a]))],
+                             columns=rr.Scalars.columns(scalars=v))
+            finite = np.isfinite(v)
+            if finite.any():
+                if q == "gap":
+                    extremes.add(int(idx_a[np.nanargmin(np.where(finite, v, np.nan))]))
+                elif q in ("F_n", "pressure"):
+                    extremes.add(int(idx_a[np.nanargmax(np.where(finite, np.abs(v), np.nan))]))
+        return extremes
+
+    def _send_frames(self, t: np.ndarray, steps: np.ndarray, extremes: set[int], final: bool) -> None:
+        """Decimate the buffered positions (module docstring) and send the 3-D frames.
+
+        The keep-mask is computed from the times, events and extremes first, so only the
+        kept positions are ever converted to arrays."""
+        rr, rec = self._rr, self._rec
+        n = len(t)
+        keep = np.zeros(n, dtype=bool)
+        if self._keep_next:                      # rule 1: the first step of the run
+            keep[0] = True
+            self._keep_next = False
+        if self.max_frames_per_s is None:
+            keep[:] = True
+        else:                                    # rule 2: the first step of each time slot
+            bins = np.floor(t * self.max_frames_per_s)
+            prev = np.concatenate(([self._last_bin if self._last_bin is not None else np.nan], bins[:-1]))
+            keep |= bins != prev
+            self._last_bin = bins[-1]
+        for g in self._forced:                   # rule 3: the steps either side of an event
+            if self._n0 <= g < self._n0 + n:
+                keep[g - self._n0] = True
+        for i in extremes:                       # rule 4
+            keep[i] = True
+        if final:
+            keep[-1] = True                      # rule 1
+        sel = np.flatnonzero(keep)
+        if not len(sel):
+            return
+        try:
+            frames = np.array([self._pos[i] for i in sel], dtype=np.float64)
+            frames = frames.reshape(len(sel), -1, 3)   # (F, N, 3)
+        except ValueError:  # the number of bodies changed mid-run: no 3-D for this chunk
+            return
+        f, n_body = frames.shape[0], frames.shape[1]
+        if n_body == 0:
+            return
+        index = [rr.TimeColumn("step", sequence=steps[sel]), rr.TimeColumn("sim_time", duration=_ns(t[sel]))]
+        columns = rr.Ellipsoids3D.columns(centers=frames.reshape(-1, 3))
+        if not self._radii and self._radius_default:  # no rig: radii from the spec, per frame
+            columns = rr.Ellipsoids3D.columns(centers=frames.reshape(-1, 3),
+                                              half_sizes=np.full((f * n_body, 3), self._radius_default))
+        rec.send_columns("rig/spheres", indexes=index, columns=columns.partition([n_body] * f))
+        strings = [(p, s) for p, s in self._strings if s < n_body]
+        if strings:
+            pivots = np.array([p for p, _ in strings], dtype=np.float64)
+            which = np.array([s for _, s in strings], dtype=np.int64)
+            strips = np.stack((np.broadcast_to(pivots, (f,) + pivots.shape), frames[:, which, :]), axis=2)  # (F, S, 2, 3)
+            rec.send_columns("rig/strings", indexes=index,
+                             columns=rr.LineStrips3D.columns(strips=list(strips.reshape(-1, 2, 3))).partition([len(strings)] * f))
+        self.stats["frames"] += f
+
+    def _blueprint(self):
+        """Viewer layout: 3-D rig and event log on top, the pair time series below, the
+        run records in tabs."""
+        import rerun.blueprint as rrb
+
+        pairs = self._pair_names or sorted({p for p, _ in self._seen})
+        present = {q for _, q in self._seen}
+        plots = []
+        for title, quantities in _PLOT_GROUPS:
+            qs = [q for q in quantities if q in present]
+            if not qs:
+                continue
+            contents = [f"+ /pairs/{p}/{q}" for p in pairs for q in qs if (p, q) in self._seen]
+            plots.append(rrb.TimeSeriesView(origin="/pairs", contents=contents, name=title))
+        extra = sorted(q for q in present if q not in PAIR_QUANTITIES)
+        for q in extra:
+            plots.append(rrb.TimeSeriesView(origin="/pairs", name=q,
+                                            contents=[f"+ /pairs/{p}/{q}" for p in pairs if (p, q) in self._seen]))
+        top = rrb.Horizontal(
+            rrb.Spatial3DView(origin="/rig", name="rig (m, z up)"),
+            rrb.Vertical(
+                rrb.TextLogView(origin="/events", name="events"),
+                rrb.Tabs(rrb.TextDocumentView(origin="/run/result", name="result"),
+                         rrb.TextDocumentView(origin="/run/spec", name="parameters")),
+            ),
+            column_shares=[3, 2],
+        )
+        if plots:
+            layout = rrb.Vertical(top, rrb.Grid(*plots), row_shares=[1, 1])
+        else:
+            layout = top
+        span = (self._span[1] - self._span[0]) if self._span else 0.0
+        # play the whole run in about 10 s of wall time (collisions last milliseconds)
+        speed = span / 10.0 if span > 0 else None
+        return rrb.Blueprint(layout, rrb.TimePanel(timeline="sim_time", playback_speed=speed), collapse_panels=False)

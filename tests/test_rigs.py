@@ -1,0 +1,141 @@
+"""Every registered scene and preset builds a rig, an MJCF that MuJoCo compiles and a
+PyBullet world; names are stable, builds are deterministic, the gaps at first film contact
+are the spec's, and the spheres start at their static string equilibrium."""
+from __future__ import annotations
+
+import math
+
+import mujoco
+import pybullet as pb
+import pytest
+
+from runners.mujoco_stepper import MujocoStepper
+from runners.pybullet_stepper import PybulletStepper
+from scenes.catalog import SCENES, resolve
+from scenes.mujoco_builder import mjcf_from_rig
+from scenes.params import ParameterError
+from scenes.pybullet_builder import build_pybullet_world
+from scenes.rig_builder import rig_from_spec
+
+CASES = [(name, preset) for name, sd in SCENES.items() for preset in [None, *sd.presets]]
+VARIANTS = [
+    ("stokes-cradle", None, {"start": "contact"}),
+    ("newtons-cradle", None, {"gap_23": 1e-3, "start": "contact"}),
+    ("wet-pair", None, {"strings": False}),
+    ("wet-pair", None, {"start": "contact"}),
+    ("oblique-pendulum", None, {"strings": False, "theta0": 30.0}),
+    ("oblique-pendulum", None, {"theta0": 45.0}),
+    ("oblique-pendulum", None, {"theta0": 45.0, "start": "contact"}),
+    ("oblique-free", None, {"theta0": 60.0}),
+]
+ALL = [(n, p, {}) for n, p in CASES] + VARIANTS
+
+
+def _spec(name, preset, over):
+    return resolve(name, preset, over)
+
+
+def _first_contact_positions(rig):
+    """Sphere centres at first film contact: the striker at the bottom of its arc (pivot
+    x, y and z = 0, see rig_builder) for a release start, else the start positions."""
+    pos = [list(s.position) for s in rig.spheres]
+    if rig.meta["start"] == "release":
+        piv = [st.pivot for st in rig.strings if st.sphere == 0]
+        pos[0] = [rig.meta["pivot_x"][0], sum(p[1] for p in piv) / len(piv),
+                  rig.meta["pivot_z"][0] - rig.meta["L_eff_striker_at_impact"]]
+    return pos
+
+
+@pytest.mark.parametrize("name,preset,over", ALL)
+def test_rig_builds_in_both_engines(name, preset, over):
+    spec = _spec(name, preset, over)
+    rig = rig_from_spec(spec)
+    n = len(rig.spheres)
+    assert [s.name for s in rig.spheres] == [f"sphere_{i + 1}" for i in range(n)]
+    assert rig.pairs == (((0, 1),) if n == 2 else ((0, 1), (1, 2)))
+    for st in rig.strings:
+        expected = {2: (f"string_{st.sphere + 1}a", f"string_{st.sphere + 1}b"), 1: (f"string_{st.sphere + 1}",)}
+        assert st.name in expected[rig.meta.get("strings_per_sphere", 1)]
+    if not rig.strings:
+        assert rig.gravity == (0.0, 0.0, 0.0)  # free spheres: no strings, no gravity
+    # determinism: two builds give identical rigs and identical MJCF text
+    assert rig_from_spec(_spec(name, preset, over)) == rig
+    xml = mjcf_from_rig(rig)
+    assert mjcf_from_rig(rig_from_spec(_spec(name, preset, over))) == xml
+    model = mujoco.MjModel.from_xml_string(xml)
+    assert [model.body(i + 1).name for i in range(n)] == [s.name for s in rig.spheres]
+    assert [model.tendon(i).name for i in range(model.ntendon)] == [s.name for s in rig.strings]
+    assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_EULER
+    assert (model.geom_contype == 0).all() and (model.geom_conaffinity == 0).all()
+    native = mujoco.MjModel.from_xml_string(mjcf_from_rig(rig, native_contacts=True))
+    assert (native.geom_contype == 1).all()
+    cid = pb.connect(pb.DIRECT)
+    try:
+        ids = build_pybullet_world(rig, cid)
+        assert len(ids) == n
+        for bid, sp in zip(ids, rig.spheres):
+            info = pb.getDynamicsInfo(bid, -1, physicsClientId=cid)
+            assert info[0] == pytest.approx(sp.mass, rel=1e-12)
+            # Bullet's inertia from the sphere shape equals (2/5) M R^2 (float32 shape data)
+            assert info[2] == pytest.approx((sp.inertia,) * 3, rel=1e-6)
+    finally:
+        pb.disconnect(physicsClientId=cid)
+
+
+@pytest.mark.parametrize("name,preset,over", ALL)
+def test_gaps_at_first_contact_are_the_specs(name, preset, over):
+    """Surface gaps at first film contact equal the spec's x0 values to 1e-9 m (they are
+    exact up to round-off, ~1e-17 m)."""
+    spec = _spec(name, preset, over)
+    rig = rig_from_spec(spec)
+    pos = _first_contact_positions(rig)
+    R = spec.radius
+    for (i, j), gap in rig.meta["contact_gaps"].items():
+        d = math.dist(pos[i], pos[j])
+        assert abs(d - 2 * R - gap) < 1e-9, (i, j, d - 2 * R, gap)
+    expected = {"stokes-cradle": {(0, 1): "x0_12", (1, 2): "x0_23"}, "wet-pair": {(0, 1): "x0"},
+                "oblique-pendulum": {(0, 1): "x0"}, "oblique-free": {(0, 1): "x0"},
+                "newtons-cradle": {(1, 2): "gap_23"}}[name]
+    for pair, pname in expected.items():
+        assert rig.meta["contact_gaps"][pair] == spec[pname]
+    if name in ("oblique-pendulum", "oblique-free"):  # line of centres at theta0 to the velocity
+        n = [pos[1][k] - pos[0][k] for k in range(3)]
+        assert math.atan2(n[1], n[0]) == pytest.approx(spec.theta0_rad, abs=1e-12)
+        assert rig.spheres[0].velocity[0] == (0.0 if rig.meta["start"] == "release" else spec.v_imp)
+
+
+def test_release_angle_formula():
+    """The release angle solves the energy balance with stretch; it differs from the
+    textbook acos(1 - v^2/(2 g L_eff)) only by the change of stretch (~1e-5 relative)."""
+    rig = rig_from_spec(resolve("stokes-cradle", None, {"v_imp": 0.4}))
+    phi, phi0 = rig.meta["release_angle"], rig.meta["release_angle_textbook"]
+    assert math.degrees(phi) == pytest.approx(7.372, abs=1e-3)
+    assert abs(phi / phi0 - 1) < 1e-4
+    with pytest.raises(ParameterError, match="v_imp"):
+        rig_from_spec(resolve("stokes-cradle", None, {"v_imp": 9.0}))
+    with pytest.raises(ParameterError, match="string_length"):
+        rig_from_spec(resolve("stokes-cradle", None, {"string_length": 0.1}))
+
+
+@pytest.mark.parametrize("Stepper", [MujocoStepper, PybulletStepper])
+def test_targets_start_at_equilibrium(Stepper):
+    """Targets placed at their static stretch stay put: over 0.2 s (6 vertical string
+    periods) they move less than 1e-9 m (a placement error of delta would ring with
+    amplitude delta; the static stretch is 2.8e-4 m, so this is a 3e-6 relative check)."""
+    rig = rig_from_spec(resolve("stokes-cradle", "hmu_cs_tk"))
+    s = Stepper(rig)
+    try:
+        zero = [(0.0, 0.0, 0.0)] * 3
+        worst = 0.0
+        for _ in range(2000):
+            st = s.state()
+            for i in (1, 2):
+                worst = max(worst, math.dist(st.positions[i], rig.spheres[i].position))
+            s.push(zero, zero)
+            s.step(1e-4)
+        assert worst < 1e-9
+        # equal tensions in the V, each k * static stretch
+        tens = s.string_tensions()
+        assert tens[2] == pytest.approx(rig.meta["static_tension"], rel=1e-6)
+    finally:
+        s.close()
