@@ -28,7 +28,7 @@ def demo() -> int:
     print(f"Stokes's cradle, preset {DEMO_PRESET} (Table 3.2): mu {spec['mu']} Pa s, {spec['material']} steel, "
           f"x0_12 {spec['x0_12'] * 1e6:.0f} um, x0_23 {spec['x0_23'] * 1e6:.0f} um, x_excess {spec['xf_23'] * 1e6:.0f} um")
     log_path = None
-    for v_imp in (0.3, 0.6):
+    for v_imp in (1.0, 1.38, 1.6):  # theory: FA below 1.356 m/s, RNC to 1.416, FS above
         case = spec.with_values(v_imp=v_imp)
         print(f"\nv_imp = {v_imp} m/s")
         theory = execute(case, "theory")

@@ -41,7 +41,7 @@ from typing import Sequence
 import mujoco
 import numpy as np
 
-from runners.stepper import BodyState
+from runners.stepper import BodyState, EngineUnstable  # EngineUnstable re-exported
 from scenes.mujoco_builder import mjcf_from_rig, model_units
 from scenes.rig import Rig
 
@@ -49,7 +49,6 @@ log = logging.getLogger("stokes_cradle.mujoco")
 _LAST_WARNINGS: collections.deque = collections.deque(maxlen=8)
 
 
-from runners.stepper import EngineUnstable  # noqa: E402  (re-exported for callers)
 
 
 def _on_mujoco_warning(msg: str) -> None:

@@ -58,9 +58,11 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from forces import capillary
-from forces.lubrication import P_ATM
+from forces.capillary import bridge_force
+from forces.lubrication import normal_resistance, tangential_resistance
+from forces.rebound import elastohydrodynamic_gap, glass_transition_gap
 from forces.numbers import capillary_number, centrifugal_number, doublet_spin, reynolds_number, stokes_number
-from forces.strings import G
+from forces.strings import G, string_forces
 from runners.result import RunResult
 from scenes.params import ParameterError
 
@@ -176,79 +178,53 @@ def speed_from_centrifugal(p: ObliqueParams, Ce, theta0_rad):
 # Force model (vectorised over lanes; also used with 0-d arrays by the reference path)
 # --------------------------------------------------------------------------------------
 class _Model:
-    """Precomputed constants and the force evaluation shared by both integrators."""
+    """Constants and the force evaluation shared by both integrators; every force comes
+    from the pure kernels in ``forces/`` (lubrication, rebound, capillary, strings)."""
 
     def __init__(self, p: ObliqueParams):
         self.p = p
-        a, m = p.a, p.m
-        self.c0 = 6.0 * math.pi * p.mu * a**2  # 6 pi mu a^2
-        self.inv_x0 = 1.0 / p.x0
         self.fM = p.mass_factor
         self.exact = p.exact
-        self.Is = 16.0 / 5.0 * m * a**2  # sphere inertia (2/5) M R^2
-        self.ct_frozen = 2.0 * math.pi * p.mu * a * math.log(2.0 * a / p.x0) * 4.0 * a
-        self.dp = p.p_gt - P_ATM
-        self.q = 3.0 * p.mu * a
-        if p.E is not None and p.nu is not None:
-            theta = 2.0 * (1.0 - p.nu**2) / (math.pi * p.E)
-            self.xr_coef = (6.0 * math.pi * theta * p.mu * a**1.5 / math.sqrt(2.0)) ** 0.4
-        else:
-            self.xr_coef = 0.0
-        self.ks = 8.0 * m * p.g * a / p.l  # F_Sn prefactor; F_St prefactor is half of it
-        self.lean = 16.0 * a**2 / p.l**2
-        if p.capillary:
-            A, B, C = capillary.mikami_coefficients(p.volume_star, p.contact_angle)
-            pref = 4.0 if p.published_factors else 2.0
-            self.capA, self.capB, self.capC = A / (2.0 * a), B, C
-            self.cap_pref = pref * math.pi * a * p.sigma
-            self.x_rup = float(capillary.rupture_distance(a, p.volume_star))
+        self.Is = 16.0 / 5.0 * p.m * p.a**2  # sphere inertia (2/5) M R^2, M = 2m, R = 2a
+        self.ct4_frozen = 4.0 * p.a * float(tangential_resistance(p.mu, p.a, p.x0))
         self.x_sep = p.separation_gap
 
     def d(self, x):
+        """Centre distance: 4a + x (exact) or 4a (the source's contact geometry)."""
         return 4.0 * self.p.a + x if self.exact else 4.0 * self.p.a + 0.0 * x
 
     def resistance(self, x):
-        """k = c(x)/m (1/s), eq. 5.4 coefficient, zero beyond x0."""
-        f = np.clip(1.0 - x * self.inv_x0, 0.0, None)
-        return self.c0 * f * f / (x * self.p.m)
+        """k = c(x)/m (1/s), eq. 5.4 coefficient, zero beyond x0 (forces.lubrication)."""
+        return normal_resistance(self.p.mu, self.p.a, x, self.p.x0) / self.p.m
 
     def attraction(self, x, beta):
-        """(F_Sn + F_c)/m (m/s^2), F_St (N)."""
+        """(F_Sn + F_c)/m (m/s^2) and F_St (N)."""
         p = self.p
         acc = 0.0 * x
         Fst = 0.0 * x
         if p.strings:
-            s2 = np.sin(0.5 * beta) ** 2
-            cphi = np.sqrt(np.clip(1.0 - self.lean * s2, 0.0, None))
-            acc = acc + self.ks * s2 * cphi / p.m
-            Fst = -0.5 * self.ks * np.sin(beta) * cphi
+            Fsn, Fst = string_forces(beta, p.m, p.a, p.l, p.g)
+            acc = acc + Fsn / p.m
         if p.capillary:
-            xc = np.clip(x, 0.0, None)
-            Fc = self.cap_pref * (np.exp(self.capA * xc + self.capB) + self.capC)
-            acc = acc + np.where(x <= self.x_rup, Fc, 0.0) / p.m
+            acc = acc + bridge_force(x, p.a, p.sigma, p.volume_star, p.contact_angle,
+                                     published=p.published_factors) / p.m
         return acc, Fst
 
     def tangential_coef(self, x):
-        """ct4 = 2 pi mu a ln(2a/x_log) * 4a (N s): F_t = -ct4 (omega - xi)."""
+        """ct4 = 4a * 2 pi mu a ln(2a/x_log) (N s): F_t = -ct4 (omega - xi) (Table 6.1)."""
         p = self.p
         if not p.tangential:
             return 0.0 * x
         if p.tangential_gap == "instantaneous":
-            return 2.0 * math.pi * p.mu * p.a * np.log(2.0 * p.a / np.clip(x, 1e-12, None)) * 4.0 * p.a
-        return self.ct_frozen + 0.0 * x
+            return 4.0 * p.a * tangential_resistance(p.mu, p.a, np.clip(x, 1e-12, None))
+        return self.ct4_frozen + 0.0 * x
 
     def rebound_gap(self, v):
-        """Largest of x_gt(v), x_r(v), x_b with the current approach speed v (m)."""
+        """Largest of x_gt(v), x_r(v) (if E, nu), x_b with the current approach speed (m)."""
         p = self.p
-        vp = np.clip(v, 0.0, None)
-        qv = self.q * vp
-        if p.x_gt_form == "exact":
-            xgt = np.sqrt(qv * p.x0**2 / (self.dp * p.x0**2 + qv))
-        else:
-            xgt = np.sqrt(qv / self.dp)
-        out = np.maximum(xgt, p.x_b)
-        if self.xr_coef:
-            out = np.maximum(out, self.xr_coef * vp**0.4)
+        out = np.maximum(glass_transition_gap(p.mu, p.a, v, p.x0, p.p_gt, p.x_gt_form), p.x_b)
+        if p.E is not None and p.nu is not None:
+            out = np.maximum(out, elastohydrodynamic_gap(p.mu, p.a, v, p.E, p.nu))
         return out
 
     def coefficients(self, x, v, beta, om, xi):
