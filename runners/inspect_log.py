@@ -221,6 +221,9 @@ def format_inspection(info: dict[str, Any]) -> str:
         for q, unit in (("v_n", "m/s"), ("F_n", "N"), ("F_t", "N"), ("F_c", "N")):
             if f"{q}_absmax" in rec:
                 parts.append(f"|{q}| max {_g(rec[f'{q}_absmax'], unit)}")
+        for q, unit in (("beta", "rad"), ("omega", "rad/s"), ("xi", "rad/s")):
+            if f"{q}_min" in rec:
+                parts.append(f"{q} {_g(rec[f'{q}_min'])} .. {_g(rec[f'{q}_max'], unit)}")
         lines.append(f"  pair {pair:7s} " + ("; ".join(parts) if parts else "(no extremes)"))
     events = info.get("events") or []
     lines.append(f"  events       {len(events)}")

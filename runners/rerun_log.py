@@ -172,11 +172,13 @@ class RerunLog(RunLog):
       ``path`` appeared meanwhile and ``force`` is off, the log goes to ``<stem>-2.rrd``
       (``self.path`` is always where the log is).
     max_frames_per_s: at most this many time-slot 3-D frames per simulated second (rule 2
-      of the module's decimation rule); ``None`` keeps every step in 3-D.
+      of the module's decimation rule); the default, one frame per 0.1 ms of sim time,
+      gives ~20 frames for a 2 ms collision and 3000 for a 0.3 s window at any dt (a 3-D
+      frame costs ~50 bytes); ``None`` keeps every step in 3-D.
     chunk_steps: steps buffered before a chunk is sent (bounds memory).
     """
 
-    def __init__(self, path: str | Path, force: bool = False, *, max_frames_per_s: float | None = 2000.0,
+    def __init__(self, path: str | Path, force: bool = False, *, max_frames_per_s: float | None = 10000.0,
                  chunk_steps: int = 20000) -> None:
         self.path = Path(path)
         self.force = bool(force)
@@ -455,7 +457,8 @@ class RerunLog(RunLog):
             which = np.array([s for _, s in strings], dtype=np.int64)
             strips = np.stack((np.broadcast_to(pivots, (f,) + pivots.shape), frames[:, which, :]), axis=2)  # (F, S, 2, 3)
             rec.send_columns("rig/strings", indexes=index,
-                             columns=rr.LineStrips3D.columns(strips=list(strips.reshape(-1, 2, 3))).partition([len(strings)] * f))
+                             columns=rr.LineStrips3D.columns(strips=np.ascontiguousarray(strips.reshape(-1, 2, 3)))  # numpy fast path
+                             .partition([len(strings)] * f))
         self.stats["frames"] += f
 
     def _blueprint(self):

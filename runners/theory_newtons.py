@@ -68,8 +68,11 @@ class ContactEpisode:
 
     @property
     def restitution(self) -> float | None:
-        """-v_out/v_in: the pair's own restitution (meaningful when ``binary``)."""
-        return None if self.v_out is None else -self.v_out / self.v_in
+        """-v_out/v_in: the pair's own restitution (meaningful when ``binary``; None for a
+        pair that started touching at rest, v_in = 0)."""
+        if self.v_out is None or self.v_in <= 0.0:
+            return None
+        return -self.v_out / self.v_in
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -168,7 +171,7 @@ def integrate_chain(
             dxi = v[p] - v[p + 1]
             if modes[p] == OPEN:
                 xe = law.release_overlap(states[p], params) if kept(p) else 0.0
-                if xi[p] > xe or (xi[p] >= xe and dxi > 0.0):
+                if xi[p] >= xe and dxi > 0.0:
                     enter(p, t, dxi)
         if len(contacts) > max_contacts:
             run.settled = False
@@ -296,6 +299,14 @@ def integrate_chain(
                     continue
                 p, what = tag
                 dxi = v[p] - v[p + 1]
+                # snap the overlap onto the event's boundary (moves it by ~1e-21 m) so that
+                # round-off cannot re-trigger the event at the start of the next segment
+                if what in ("enter", "release"):
+                    xi[p] = law.release_overlap(states[p], params) if kept(p) else 0.0
+                elif what in ("exit", "reset"):
+                    xi[p] = 0.0
+                elif what == "reload":
+                    xi[p] = states[p][0]
                 if what == "enter":
                     enter(p, t, dxi)
                 elif what == "reset":

@@ -40,6 +40,15 @@ strings, the rupture distance 2a V*^(1/3) free); stuck when the pair is arrested
 cross) or when omega reverses.  Outcomes: S (stick), SRS (separate without any rebound
 criterion met: centrifugal), B (separate after a rebound).
 
+Other [open] choices made here: the tangential slip is u_t = 4a (omega - xi), zero for
+rigid rotation of the doublet (an engine reading the contact-point velocities sees
+d omega - 4a xi, which differs by x omega); F_t acts for every gap below x_sep (it keeps the
+dumbbell locked while the bridge stretches, as ch. 6.5's inertia argument needs), while
+F_L acts inside x0 only; theta_R (eq. 5.16) is the rotation up to the stop (to the bridge
+rupture, in the free case); the 180 deg rule applies only with strings; lab velocities
+keep the centre of mass at v_imp/2 along x (the string forces on the two spheres cancel
+and the reduced model does not follow the pair's swing as a whole).
+
 Two integrators: ``solve_ivp`` (LSODA with event location; the reference) and a
 vectorised exponential-midpoint integrator (:func:`simulate_batch`) that runs many
 collisions at once, with the stiff lubrication decay and the tangential spin-up treated

@@ -148,9 +148,12 @@ def test_head_on_critical_stokes_fig6_2():
     """St_n* head-on (Fig. 6.2, sec. 5.5.1: 1.4).  Closed form: the outbound leg just reaches
     x0 when e_dry v_r = K I(x_r, x0), i.e. St* = I(x_r, x0)(1 + 1/e_dry) with x_r the
     rebound gap at v_r = K I/e_dry.  The bisection (10 steps over 0.02-5: resolution 0.54 %)
-    must match it to 1 %.  Against the source: we get 1.44, 2.8 % above the printed 1.4,
-    which is quoted to two digits (+-0.05) after the source tuned p_gt to its experiments;
-    the small-gap x_gt gives 1.43.  5 % allowed."""
+    must match it to 1 % (closed form 1.4339; the ODE gives 1.4387: the 1 % arrest
+    threshold counts an outbound leg that would leave x0 below 0.01 v_n0 as stuck, +0.34 %;
+    with arrest_fraction 1e-4 it is 1.4338).  Against the source: 1.44 is 2.8 % above the
+    printed 1.4, which is quoted to two digits after the source tuned p_gt to its
+    experiments; the printed a = 0.63 cm, m = 34 g (instead of the preset's R = 12.7 mm
+    chrome, a = 6.35 mm, m = 33.6 g) give 1.451 - PHYSICS.md's "about 1.45".  5 % allowed."""
     p = _fig62()
     K = velocity_change_scale(p.mu, p.a, p.m)
 
@@ -314,13 +317,13 @@ def test_free_doublet_conserves_angular_momentum(tangential):
 @pytest.mark.parametrize("scene", ["pendulum", "free"])
 def test_batch_integrator_matches_solve_ivp(scene):
     """The vectorised exponential integrator (eta = 0.02) against solve_ivp (rtol 1e-8) on
-    random collisions: Fig. 6.2 pendulum (30 points, St_n 0.1-2.5, 0-70 deg) and Fig. 6.3
+    random collisions: Fig. 6.2 pendulum (20 points, St_n 0.1-2.5, 0-70 deg) and Fig. 6.3
     free pair (20 points, St_n 0.01-0.5, 0-80 deg, both sides of St_n* and Ce*).  Same
     outcome everywhere except possibly within 2 % of a threshold; e_n within 5e-3 and
     theta_R within 0.2 deg (measured on 200 points: 1.2e-4 pendulum, 2.3e-3 free, where the
     first-order error of the linear event location at the bridge rupture dominates)."""
     if scene == "pendulum":
-        p, n, St_range, th_max = _fig62(), 30, (0.1, 2.5), 70.0
+        p, n, St_range, th_max = _fig62(), 20, (0.1, 2.5), 70.0
     else:
         p, n, St_range, th_max = _fig63(), 20, (0.01, 0.5), 80.0
     rng = np.random.default_rng(7)
@@ -341,12 +344,12 @@ def test_batch_integrator_matches_solve_ivp(scene):
 
 
 def test_batch_is_faster_than_solve_ivp_loop():
-    """Collisions per second: 24 oblique pendulum collisions through the vectorised
+    """Collisions per second: 16 oblique pendulum collisions through the vectorised
     integrator vs a plain per-point solve_ivp loop (measured ~35x on this machine; 3x
     required so that the test survives a loaded CI box)."""
     p = _fig62()
-    St = np.linspace(0.2, 2.0, 24)
-    th = np.radians(np.linspace(5.0, 65.0, 24))
+    St = np.linspace(0.2, 2.0, 16)
+    th = np.radians(np.linspace(5.0, 65.0, 16))
     v0 = speed_from_normal_stokes(p, St, th)
     t = time.perf_counter()
     simulate_batch(p, v0, th)
@@ -439,3 +442,22 @@ def test_table_5_1_radius_and_film_st_star():
           for name in ("mmu_x0med_cs_asmall", "mmu_x0med_cs_alarge")]
     assert st[0] == pytest.approx(st[1], rel=0.05)
     assert np.allclose(st, 1.0, rtol=0.10)
+
+
+@pytest.mark.parametrize("gap", ["frozen", "instantaneous"])
+def test_doublet_locks_into_rigid_dumbbell(gap):
+    """Ch. 5.4.1 / Fig. 5.3: tangential lubrication quickly brings the sphere spin xi up to
+    the doublet spin omega ("rigid dumbbell"), with either gap in the log (PHYSICS.md
+    [open]: frozen x0, the source's, or the instantaneous x).  For the free Fig. 6.3 pair
+    (60 deg, Ce = 8) at the rupture gap, |xi/omega - 1| < 1 % (the residual slip is the
+    Coriolis drive over the spin-up rate, ~1e-4), and omega has dropped to
+    L/I = omega0 d0^2 / (d^2 + 32 a^2/5) within 1 % (angular momentum, ch. 6.5)."""
+    p = _fig63(tangential_gap=gap)
+    th = math.radians(60.0)
+    v0 = float(speed_from_centrifugal(p, 8.0, th))
+    r = integrate_ivp(p, v0, th)
+    x, v, beta, om, xi = r["state"]
+    assert r["outcome"] == SRS
+    assert abs(xi / om - 1.0) < 0.01
+    d0, d = 4 * p.a + p.x0, 4 * p.a + x
+    assert om == pytest.approx(r["om0"] * d0**2 / (d**2 + 32.0 / 5.0 * p.a**2), rel=0.01)

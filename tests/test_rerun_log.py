@@ -215,6 +215,15 @@ def test_decimation_keeps_events_extremes_and_ends(tmp_path):
     info = inspect_rrd(path)
     assert info["samples"] == 3000                      # scalars are never decimated
     assert info["frames_3d"] == len(frames)
+    # each kept frame has the strings pivot -> sphere centre (float32 in 3-D: 1e-7 m slack)
+    import rerun as rr
+    strips = [c.to_record_batch() for c in rr.chunk.RrdReader(path).stream()
+              if c.entity_path == "/rig/strings" and not c.is_static]
+    rows = [row for b in strips for row in zip(b.column("step").to_pylist(), b.column("LineStrips3D:strips").to_pylist())]
+    assert len(rows) == len(frames)
+    step, (s1, s2) = next(r for r in rows if r[0] == 1234)
+    assert s1[0] == pytest.approx([0.0, 0.0, 1.0]) and s1[1] == pytest.approx([0.0, 0.0, 0.0])
+    assert s2[1][0] == pytest.approx(2 * R + gaps[1234], abs=1e-7)
 
 
 def test_quantities_that_come_and_go_and_no_rig(tmp_path):
