@@ -159,7 +159,7 @@ def summary(result) -> str:
 
 
 def cmd_run(args) -> int:
-    from runners.scene_numbers import scene_numbers
+    from runners.scene_numbers import attach_numbers
 
     spec = _resolve(args)
     if args.engine not in ENGINES:
@@ -167,8 +167,7 @@ def cmd_run(args) -> int:
     settings = _settings(args)
     log = _make_log(args, spec)
     result = execute(spec, args.engine, settings, log)
-    for key, value in scene_numbers(spec).items():
-        result.numbers.setdefault(key, value)
+    attach_numbers(result, spec)
     if args.json:
         print(result.to_json())
     else:

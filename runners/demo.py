@@ -38,6 +38,8 @@ def demo() -> int:
             log_path = default_log_path(DEMO_SCENE, "mujoco")
             log = RerunLog(log_path)
         engine = execute(case, "mujoco", log=log)
+        if log is not None:
+            log_path = log.path  # the logger may have had to pick a fresh name
         print("  " + _row(engine))
     print("\nMuJoCo run in full:")
     print(summary(engine))

@@ -65,3 +65,11 @@ def omitted_physics(spec: SceneSpec, nums: dict[str, float]) -> list[str]:
     if spec.scene == "newtons-cradle":
         notes.append("dry scene: no liquid, only the dry contact law acts")
     return notes
+
+
+def attach_numbers(result, spec: SceneSpec):
+    """Fill in the scene's St/Ca/Re/Ce in ``result.numbers`` where the engine did not
+    (an engine's own values win); returns the result."""
+    for key, value in scene_numbers(spec).items():
+        result.numbers.setdefault(key, value)
+    return result

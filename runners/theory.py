@@ -17,6 +17,7 @@ import importlib
 import time
 
 from runners.result import RunResult
+from runners.scene_numbers import attach_numbers
 from scenes.spec import SceneSpec
 
 _THEORIES = {
@@ -41,4 +42,4 @@ def run_theory(spec: SceneSpec) -> RunResult:
     result.wall_s = result.wall_s or (time.perf_counter() - start)
     if not result.interactions:
         result.interactions = list(spec.interactions)
-    return result
+    return attach_numbers(result, spec)
