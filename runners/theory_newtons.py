@@ -14,7 +14,8 @@ inside every segment.  Between contacts the flight is ballistic and jumped over 
 the run ends when no pair is in contact and no sphere trails a faster one.
 
 With gapped targets the striker catches up with the middle sphere only after a long
-flight (about 8 s for chrome at 0.5 m/s, far beyond a pendulum's quarter period): the
+flight (4-11 s for chrome at 0.5 m/s, 0.05-0.2 s for stainless, measured; for chrome far
+beyond a 1 m pendulum's half period of 1 s, where the strings would intervene): the
 source's series assumes it happens, and so do we by default; ``max_flight_time`` stops
 the run instead and reports the velocities after the first pass (``pending_catch_up``),
 which is what a rig with strings shows.
@@ -26,7 +27,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
@@ -269,6 +270,8 @@ def integrate_chain(
                 ds = Y[P + p] - Y[P + p + 1]
                 for x_, d_ in zip(xs.tolist(), ds.tolist()):
                     f = force(x_, d_, sstates[p], params)[0]
+                    if clip_attraction and f < 0.0:
+                        f = 0.0
                     if f < ep.min_force:
                         ep.min_force = f
                     if f > ep.max_force:
@@ -419,6 +422,9 @@ def newtons_cradle_theory(
     """The source's theory for scene ``newtons-cradle`` (ch. 2.4): law ``hard`` = the
     hard-sphere series with e = e_dry; any of the seven soft laws = the simultaneous
     three-body integration (strings ignored during contact, see the module docstring).
+    ``e_dry`` is used by ``hard`` only; the soft laws take their dissipation from their
+    Table 2.3 coefficients.  ``clip_attraction`` integrates max(F, 0) instead of the raw
+    Table 2.1 formula (default raw, as the source).
 
     Result: ``outcome`` striker_reverses / striker_stops / striker_follows (or ``stuck``);
     ``velocities`` sphere_1..3 as [V, 0, 0] (m/s, along x); ``restitution`` per pair:

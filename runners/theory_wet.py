@@ -92,7 +92,7 @@ def wet_pair_theory(spec, *, rebound_speed="current") -> RunResult:
 def integrate_wet_normal(
     v0, *, mu, a, m, x0, x_max=None, x_f=None, e_dry, x_b, p_gt=None, E=None, nu=None,
     x_gt_form="exact", rebound_speed="current", outbound=True, p_atm=P_ATM,
-    rtol=1e-10, arrest=1e-9, method="LSODA",
+    rtol=1e-10, arrest=1e-9, method="LSODA", history=False,
 ) -> dict:
     """One wet normal collision by time integration of eqs 3.1-3.3 (scalar v0, m/s).
 
@@ -103,7 +103,10 @@ def integrate_wet_normal(
     Rebound leg from (x_reb, -e_dry v_reb): terminal events at x = min(x_f, x_max)
     (separated) and at v_n = -arrest * v0 (agglomerated).  Same keywords as
     :func:`forces.wet_normal.wet_normal_collision`; returns a dict with bounce, e_w,
-    x_rebound, v_rebound, criterion, duration (s) and nfev.
+    x_rebound, v_rebound, criterion, duration (s) and nfev.  ``history`` (optional, for
+    logging; the integration is the same) adds ``history``: one dict per leg ('approach',
+    'rebound') with the leg's start time ``t0`` (s), the accepted steps ``t`` (s, from 0
+    within the leg) and ``y`` (ln x, v_n), and the dense solution ``sol`` of the leg.
     """
     v0 = float(v0)
     X = x0 if x_max is None else float(x_max)
@@ -142,13 +145,18 @@ def integrate_wet_normal(
     nfev = 0
     result = {"bounce": False, "e_w": 0.0, "x_rebound": float("nan"), "v_rebound": float("nan"),
               "criterion": "none", "duration": 0.0, "nfev": 0, "stuck_on": "approach"}
+    legs: list = []
+    if history:
+        result["history"] = legs
     g0 = gaps(v0)
     if x0 <= max(g0.values()):
         x_reb, v_reb, t_reb = x0, v0, 0.0
     else:
         sol = solve_ivp(rhs, (0.0, t_max), [math.log(x0), v0], method=method, rtol=rtol, atol=atol,
-                        events=(ev_rebound, ev_arrest))
+                        events=(ev_rebound, ev_arrest), dense_output=history)
         nfev += sol.nfev
+        if history:
+            legs.append({"leg": "approach", "t0": 0.0, "t": sol.t, "y": sol.y, "sol": sol.sol})
         if sol.t_events[0].size == 0:
             result.update(duration=float(sol.t[-1]), nfev=nfev)
             return result
@@ -171,8 +179,10 @@ def integrate_wet_normal(
     ev_agg.terminal, ev_agg.direction = True, 1
 
     sol = solve_ivp(rhs, (0.0, t_max), [math.log(x_reb), -u], method=method, rtol=rtol, atol=atol,
-                    events=(ev_sep, ev_agg))
+                    events=(ev_sep, ev_agg), dense_output=history)
     nfev += sol.nfev
+    if history:
+        legs.append({"leg": "rebound", "t0": t_reb, "t": sol.t, "y": sol.y, "sol": sol.sol})
     if sol.t_events[0].size:
         u_f = -float(sol.y_events[0][0][1])
         result.update(bounce=True, e_w=u_f / v0, duration=t_reb + float(sol.t_events[0][0]), stuck_on=None)

@@ -103,7 +103,9 @@ def _check_wet_pair(values):
 NEWTONS_CRADLE = SceneDef(
     name="newtons-cradle",
     doc="Dry Newton's cradle: a striker hits two resting targets (touching or gapped), ch. 2",
-    params=_spheres("chrome") + (
+    params=_spheres("chrome")[:2] + (
+        _f("e_dry", None, "-", "restitution of the hard-sphere series (law=hard only; default the material's: "
+           "chrome 0.99, stainless 0.90 - ch. 2 uses 0.88); the soft laws take Table 2.3", 0.0, 1.0),
         _choice("law", "hertz", "dry contact law (hard = the hard-sphere series of binary collisions)",
                 DRY_LAW_NAMES + ("hard",)),
         _f("v_imp", 0.5, "m/s", "striker speed at first contact", 1e-4, 10.0),
