@@ -69,10 +69,15 @@ class NumericalSettings:
     hard_overlap (-): allowed overlap of hard spheres, in radii.
     dt_min (s): floor of the adaptive step.
     t_max (s or None): time limit; None = first-contact time of the rig + ``t_window``.
-    t_window (s): how long after first contact a run may take to settle (default limit).
+    t_window (s or None): how long after first contact a run may take to settle (default
+      limit); None = 1.2 s for the oblique pendulum (a stuck doublet turns back under its
+      strings within about a quarter of the 2 s pendulum period), 0.3 s otherwise.
     max_steps: hard cap on the step count (unstable diagnostic when exceeded).
     energy_factor (-): kinetic energy above this multiple of the reference energy
       (initial kinetic + the striker's at v_imp) is a runaway (unstable diagnostic).
+    rebound_tolerance (-): a step that lands more than this fraction of the rebound gap past
+      it has jumped through the film: the run stops with a diagnostic (the fixed policy at
+      too large a step; the adaptive policy lands within 1e-4).
     arrest_fraction (-): default threshold |v_n| < fraction * v_imp for "stopped", when the
       scene has no ``arrest_fraction`` parameter.
     beta_stop_deg (deg): a stuck rotating pair is settled as S when it has turned this far.
@@ -90,9 +95,10 @@ class NumericalSettings:
     hard_overlap: float = 1e-6
     dt_min: float = 1e-12
     t_max: float | None = None
-    t_window: float = 0.3
+    t_window: float | None = None
     max_steps: int = 2_000_000
     energy_factor: float = 4.0
+    rebound_tolerance: float = 0.02
     arrest_fraction: float = 0.01
     beta_stop_deg: float = 180.0
 
@@ -102,12 +108,18 @@ class NumericalSettings:
         if self.dt is not None and not (isinstance(self.dt, (int, float)) and math.isfinite(self.dt) and self.dt > 0.0):
             raise ParameterError(f"parameter dt={self.dt!r} is not allowed: expected a finite number > 0 (unit: s)")
         for name in ("dt_free", "gap_fraction", "rebound_window", "landing_overshoot", "film_steps", "rotation_step",
-                     "contact_steps", "hard_overlap", "dt_min", "t_window", "energy_factor", "arrest_fraction"):
+                     "contact_steps", "hard_overlap", "dt_min", "energy_factor", "arrest_fraction", "rebound_tolerance"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
                 raise ParameterError(f"parameter {name}={value!r} is not allowed: expected a finite number > 0")
         if self.gap_fraction >= 1.0:
             raise ParameterError(f"parameter gap_fraction={self.gap_fraction!r} is not allowed: expected 0 to 1 (exclusive)")
+
+    def window(self, scene: str) -> float:
+        """The settle window after first contact for ``scene`` (s)."""
+        if self.t_window is not None:
+            return float(self.t_window)
+        return 1.2 if scene == "oblique-pendulum" else 0.3
 
     @property
     def dt_fixed(self) -> float:

@@ -12,7 +12,8 @@
 - oblique scenes: S / SRS / B with the theory's rules (:mod:`runners.theory_oblique`): B
   separated after a rebound, SRS separated without one; S when the pair is arrested
   (|v_n| <= arrest_fraction v_n0 while the non-viscous forces hold it together: the
-  measured relative normal acceleration that our injected forces do not explain, g > 0),
+  measured relative normal acceleration that our injected forces do not explain, g > 0,
+  within ARREST_G_TOL),
   when omega reverses or when beta reaches 180 deg (strings cross).  Restitution
   e_n = -(v_f . n_f)/(v_0 . n_0) with the rotated normal (eq. 5.15), and theta_R the
   rotation of the line of centres (integral of omega dt) in degrees.
@@ -30,6 +31,12 @@ CRADLE_WORDS = {(True, True): "FA", (True, False): "NC", (False, True): "RNC", (
 #: engine's soft contacts leave round-off-to-1e-4 residuals where the theory has exact zeros
 STRIKER_REST_TOL = 1e-3
 OBLIQUE = ("oblique-pendulum", "oblique-free")
+#: "held together" for the arrest rule: g > -ARREST_G_TOL v_n0^2/x0.  The engine's pivots
+#: are 2R + x0 apart (film contact at the bottom of the swing), the theory's 4a = 2R, so a
+#: pair stuck at x < x0 feels a string pull apart of about M g (x0 - x)/l, ~5e-4 of the
+#: impact deceleration scale v_n0^2/x0 at St_n ~ 0.5: noise for the outcome, which this
+#: tolerance absorbs.
+ARREST_G_TOL = 1e-3
 
 
 def striker_speed(phys) -> float:
@@ -52,7 +59,8 @@ def settled(scene: str, phys, kin, settle_speed: float, beta_stop: float = math.
         if rt.film is SEPARATED:
             return "B" if rt.bounced else "SRS"
         fa = phys.v_arrest / phys.v_ref if phys.v_ref > 0 else 0.01
-        if abs(rt.v_n) <= fa * rt.v_in and rt.g > 0.0 and rt.film is not REBOUND:
+        gscale = rt.v_in * rt.v_in / phys.models[0].x0
+        if abs(rt.v_n) <= fa * rt.v_in and rt.g > -ARREST_G_TOL * gscale and rt.film is not REBOUND:
             return "S"
         if rt.omega0 > 0.0 and rt.omega < 0.0:
             return "S"

@@ -111,7 +111,13 @@ def lub_step_resistance(pm: PairModel, x: float, v: float, dt: float) -> float:
             return 0.0
         # h(s) = s - av + K I(x - s dt, x), convex increasing: Newton from the right
         lo, hi = 0.0, av
-        s_ = av if x - av * dt > 1e-9 * x else 0.5 * x / dt
+        # start from the midpoint estimate w = v/(1 + k(x_mid) dt): Newton then needs 1-2 steps
+        k0 = lub_resistance(pm.mu, pm.a, x, X) / pm.m if x < X else 0.0
+        xm = x - 0.5 * av * dt / (1.0 + k0 * dt)
+        km = lub_resistance(pm.mu, pm.a, xm, X) / pm.m if 0.0 < xm < X else k0
+        s_ = av / (1.0 + km * dt)
+        if s_ * dt < 1e-3 * x:  # midpoint estimate already exact to O((dx/x)^2) < 1e-6
+            return pm.m * math.log1p(km * dt) / dt
         for _ in range(60):
             x1 = x - s_ * dt
             if x1 <= 0.0:
@@ -128,14 +134,19 @@ def lub_step_resistance(pm: PairModel, x: float, v: float, dt: float) -> float:
             s_new = s_ - h / dh
             if not (lo < s_new < hi):
                 s_new = 0.5 * (lo + hi)
-            if abs(s_new - s_) <= 1e-13 * av:
+            if abs(s_new - s_) <= 1e-12 * av:
                 s_ = s_new
                 break
             s_ = s_new
     else:
         # h(s) = s - av + K I(x, x + s dt), concave increasing: Newton from the left
         lo, hi = 0.0, av
-        s_ = 0.0
+        k0 = lub_resistance(pm.mu, pm.a, x, X) / pm.m
+        xm = x + 0.5 * av * dt / (1.0 + k0 * dt)
+        km = lub_resistance(pm.mu, pm.a, xm, X) / pm.m if xm < X else 0.0
+        s_ = av / (1.0 + km * dt)
+        if s_ * dt < 1e-3 * x:
+            return pm.m * math.log1p(km * dt) / dt
         for _ in range(60):
             x2 = x + s_ * dt
             h = s_ - av + K * _film_integral(x, x2, X)
@@ -148,7 +159,7 @@ def lub_step_resistance(pm: PairModel, x: float, v: float, dt: float) -> float:
             s_new = s_ - h / dh
             if not (lo <= s_new <= hi):
                 s_new = 0.5 * (lo + hi)
-            if abs(s_new - s_) <= 1e-13 * av:
+            if abs(s_new - s_) <= 1e-12 * av:
                 s_ = s_new
                 break
             s_ = s_new
@@ -213,7 +224,7 @@ class PairRuntime:
     __slots__ = ("film", "engaged", "stuck", "bounced", "n_rebounds", "v_in", "t_in", "n_in", "du_in",
                  "n_out", "du_out", "t_out", "x_reb", "criterion", "dry_state", "dry_pending",
                  "beta", "n_prev", "omega0", "omega", "contact", "x", "v_n", "F_n", "F_t", "F_c",
-                 "p0", "x_min", "v_reb", "g", "v_prev", "Fn_prev")
+                 "p0", "x_min", "v_reb", "g", "v_prev", "Fn_prev", "x_prev", "jump")
 
     def __init__(self, dry_state=()):
         self.film = APPROACH
@@ -248,6 +259,8 @@ class PairRuntime:
         self.g = 0.0  # non-injected relative normal acceleration (m/s^2, + = closing)
         self.v_prev = None
         self.Fn_prev = 0.0
+        self.x_prev = math.inf
+        self.jump = None  # (x before, x after, x_reb) of a step that jumped past the rebound gap
 
 
 class PairPhysics:
@@ -256,7 +269,7 @@ class PairPhysics:
     towards zero, so "stopped" needs a threshold)."""
 
     def __init__(self, models: Sequence[PairModel], n_bodies: int, masses, inertias, v_ref: float,
-                 arrest_fraction: float = 0.01, inject: bool = True):
+                 arrest_fraction: float = 0.01, inject: bool = True, rebound_tolerance: float = 0.02):
         self.models = tuple(models)
         self.n = n_bodies
         self.M = tuple(masses)
@@ -264,6 +277,9 @@ class PairPhysics:
         self.v_ref = float(v_ref)
         self.v_arrest = arrest_fraction * self.v_ref
         self.inject = inject
+        #: a step that lands more than this fraction of x_reb past the rebound gap jumped
+        #: through the film (the run loop stops with a diagnostic)
+        self.rebound_tolerance = rebound_tolerance
         self._laws = []
         for pm in self.models:
             if pm.kind == "dry":
@@ -301,6 +317,7 @@ class PairPhysics:
         va = self.v_arrest
         for k, (pm, rt, kn) in enumerate(zip(self.models, self.rt, kin)):
             x, n, v, u_t = kn
+            rt.x_prev = rt.x
             rt.x, rt.v_n = x, v
             # dv_n/dt = -F_injected/m + g: g is what the bodies and strings do (centrifugal,
             # string pull, PHYSICS.md 5), measured from the last step (F_n excludes the bridge)
@@ -455,7 +472,7 @@ class PairPhysics:
     def _wet(self, pm, rt, k, x, n, v, U, events, impulses, t, st):
         va = self.v_arrest
         if not rt.engaged:
-            if x < pm.x_range and v > va:
+            if x <= pm.x_range and v > va:
                 self._engage(rt, t, n, v, U, pm)
                 if pm.tangential:
                     rt.omega0 = rt.omega = (n[0] * rt.du_in[1] - n[1] * rt.du_in[0]) / (x + pm.Ri + pm.Rj)
@@ -471,6 +488,8 @@ class PairPhysics:
                 x_reb = 0.0
             new = next_film_state(film, x, v, x_reb, pm.x_f) if v > 0.0 else film
             if new is REBOUND:
+                if rt.x_prev > x_reb and x < (1.0 - self.rebound_tolerance) * x_reb:
+                    rt.jump = (rt.x_prev, x, x_reb)
                 J = pm.m * (1.0 + pm.e_dry) * v
                 impulses[k] = J
                 rt.film = REBOUND
@@ -661,6 +680,21 @@ def _coupled_decay(models, kin, act, vstar, dt):
     closed-form 2x2 exponential (real positive eigenvalues: A C is similar to the SPD
     C^1/2 A C^1/2); larger groups use numpy.
     """
+    if len(act) == 2:
+        (p, cp), (q, cq) = act
+        P_, Q_ = models[p], models[q]
+        shared = {P_.i, P_.j} & {Q_.i, Q_.j}
+        if len(shared) == 1:
+            b = shared.pop()
+            sp = 1.0 if b == P_.i else -1.0
+            sq = 1.0 if b == Q_.i else -1.0
+            Mb = P_.Mi if b == P_.i else P_.Mj
+            np_, nq = kin[p][1], kin[q][1]
+            a12 = sp * sq / Mb * (np_[0] * nq[0] + np_[1] * nq[1] + np_[2] * nq[2])
+            J1, J2 = _decay2(1.0 / P_.m, a12, 1.0 / Q_.m, cp, cq, vstar[p], vstar[q], dt)
+            return [(p, J1), (q, J2)]
+        if not shared:
+            return [(p, decay_impulse(cp, vstar[p], P_.m, dt)), (q, decay_impulse(cq, vstar[q], Q_.m, dt))]
     ks = [k for k, _ in act]
     cs = {k: c for k, c in act}
     out = []
@@ -695,25 +729,7 @@ def _coupled_decay(models, kin, act, vstar, dt):
         v = [vstar[p] for p in g]
         c = [cs[p] for p in g]
         if P == 2:
-            b11, b12 = A[0][0] * c[0], A[0][1] * c[1]
-            b21, b22 = A[1][0] * c[0], A[1][1] * c[1]
-            mu_ = 0.5 * (b11 + b22)
-            det = b11 * b22 - b12 * b21
-            q = math.sqrt(max(mu_ * mu_ - det, 0.0))
-            Es = math.exp(-(mu_ - q) * dt)
-            Eb = math.exp(-(mu_ + q) * dt)
-            ch = 0.5 * (Es + Eb)  # e^{-mu dt} cosh(q dt)
-            sh = 0.5 * (Es - Eb) / q if q * dt > 1e-8 else dt * math.exp(-mu_ * dt)  # e^{-mu dt} sinh(q dt)/q
-            # Phi = ch I - sh (B - mu I)
-            p11 = ch - sh * (b11 - mu_)
-            p12 = -sh * b12
-            p21 = -sh * b21
-            p22 = ch - sh * (b22 - mu_)
-            d1 = v[0] - (p11 * v[0] + p12 * v[1])
-            d2 = v[1] - (p21 * v[0] + p22 * v[1])
-            detA = A[0][0] * A[1][1] - A[0][1] * A[1][0]
-            J1 = (A[1][1] * d1 - A[0][1] * d2) / detA
-            J2 = (-A[1][0] * d1 + A[0][0] * d2) / detA
+            J1, J2 = _decay2(A[0][0], A[0][1], A[1][1], c[0], c[1], v[0], v[1], dt)
             out += [(g[0], J1), (g[1], J2)]
         else:
             import numpy as np
@@ -728,3 +744,27 @@ def _coupled_decay(models, kin, act, vstar, dt):
             Jv = np.linalg.solve(An, vv - Phi @ vv)
             out += [(p, float(Jp)) for p, Jp in zip(g, Jv)]
     return out
+
+
+def _decay2(a11, a12, a22, c1, c2, v1, v2, dt):
+    """Impulses (J1, J2) of the exact decay of two coupled pairs: symmetric A = [[a11, a12],
+    [a12, a22]], C = diag(c1, c2); Phi = expm(-A C dt) in closed form (real eigenvalues
+    mu +- q of B = A C), J = A^-1 (I - Phi) v."""
+    b11, b12 = a11 * c1, a12 * c2
+    b21, b22 = a12 * c1, a22 * c2
+    mu_ = 0.5 * (b11 + b22)
+    det = b11 * b22 - b12 * b21
+    q = math.sqrt(max(mu_ * mu_ - det, 0.0))
+    Es = math.exp(-(mu_ - q) * dt)
+    Eb = math.exp(-(mu_ + q) * dt)
+    ch = 0.5 * (Es + Eb)  # e^{-mu dt} cosh(q dt)
+    sh = 0.5 * (Es - Eb) / q if q * dt > 1e-8 else dt * math.exp(-mu_ * dt)  # e^{-mu dt} sinh(q dt)/q
+    # Phi = ch I - sh (B - mu I)
+    p11 = ch - sh * (b11 - mu_)
+    p12 = -sh * b12
+    p21 = -sh * b21
+    p22 = ch - sh * (b22 - mu_)
+    d1 = v1 - (p11 * v1 + p12 * v2)
+    d2 = v2 - (p21 * v1 + p22 * v2)
+    detA = a11 * a22 - a12 * a12
+    return (a22 * d1 - a12 * d2) / detA, (-a12 * d1 + a11 * d2) / detA

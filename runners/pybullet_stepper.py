@@ -25,7 +25,9 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
-import pybullet as pb
+from scenes.pybullet_import import quiet_pybullet
+
+pb = quiet_pybullet()
 
 from runners.stepper import EngineUnstable
 from runners.stepper import BodyState

@@ -75,13 +75,14 @@ def run(spec: SceneSpec, engine: str = "mujoco", settings: NumericalSettings | N
     models = pair_models(spec, rig, v_ref)
     masses = [sp.mass for sp in rig.spheres]
     inertias = [sp.inertia for sp in rig.spheres]
-    phys = PairPhysics(models, len(rig.spheres), masses, inertias, v_ref, arrest, inject=not info.native)
+    phys = PairPhysics(models, len(rig.spheres), masses, inertias, v_ref, arrest, inject=not info.native,
+                       rebound_tolerance=settings.rebound_tolerance)
     policy = DtPolicy(settings, phys, native=info.native)
     settle_speed = _settle_speed(settings, v_ref)
     beta_stop = math.radians(settings.beta_stop_deg)
     strings = bool(rig.strings)
     t_first = float(rig.meta.get("t_first_contact", 0.0) or 0.0)
-    t_max = settings.t_max if settings.t_max is not None else t_first + settings.t_window
+    t_max = settings.t_max if settings.t_max is not None else t_first + settings.window(scene)
     logging = not isinstance(log, NullLog)
 
     stepper = info.stepper(rig)
@@ -125,6 +126,12 @@ def run(spec: SceneSpec, engine: str = "mujoco", settings: NumericalSettings | N
                              f"(rebound gap {rt.x_reb:.6g} m)", {"t": t, "step": steps, "pair": models[k].name}, st)
             # ---- film states, rebound impulses
             evs, impulses = phys.transitions(t, kin, st)
+            for k, rt in enumerate(phys.rt):
+                if rt.jump is not None:
+                    xa, xb, xr = rt.jump
+                    fail(f"gap jumped through the film in one step: from x={xa:.6g} m to x={xb:.6g} m, past the "
+                         f"rebound gap {xr:.6g} m by more than {100 * settings.rebound_tolerance:g} %",
+                         {"t": t, "step": steps, "pair": models[k].name}, st)
             for name, kind, detail in evs:
                 events.append({"t": t, "pair": name, "event": kind, "detail": detail})
                 log.event(t, name, kind, detail)

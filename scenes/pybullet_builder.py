@@ -20,7 +20,9 @@ from __future__ import annotations
 
 import math
 
-import pybullet as pb
+from scenes.pybullet_import import quiet_pybullet
+
+pb = quiet_pybullet()
 
 from scenes.rig import Rig
 

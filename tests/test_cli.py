@@ -47,3 +47,27 @@ def test_run_json_is_exactly_one_object():
         assert key in record
     assert record["engine"] == "theory" and record["outcome"] in ("stick", "bounce")
     assert {"St", "Ca", "Re"} <= set(record["numbers"])
+
+
+@pytest.mark.parametrize("engine", ["mujoco", "pybullet"])
+def test_engine_run_json_is_exactly_one_object(engine):
+    """PyBullet prints a banner on import and MuJoCo may warn: stdout must still hold
+    exactly one JSON object (everything else goes to stderr)."""
+    out = cradle("run", "wet-pair", "--preset", "fig6.2", "--set", "St=2", "--set", "start=contact",
+                 "--engine", engine, "--json")
+    assert out.returncode == 0, out.stderr
+    record = json.loads(out.stdout)
+    assert record["engine"] == engine and record["outcome"] == "bounce"
+    assert record["restitution"]["12"]["e_w"] > 0
+
+
+def test_export_mjcf_compiles_and_refuses_overwrite(tmp_path):
+    import mujoco
+
+    path = tmp_path / "cradle.xml"
+    out = cradle("export", "stokes-cradle", "--preset", "hmu_cs_tk", "--format", "mjcf", "-o", str(path))
+    assert out.returncode == 0, out.stderr
+    model = mujoco.MjModel.from_xml_path(str(path))
+    assert model.nbody == 4 and model.ntendon == 6  # world + 3 spheres; a V of two strings each
+    again = cradle("export", "stokes-cradle", "--format", "mjcf", "-o", str(path))
+    assert again.returncode == 2 and "--force" in again.stderr

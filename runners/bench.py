@@ -1,0 +1,502 @@
+"""``cradle bench``: speed and error figures, measured side by side in one run.
+
+Prints plain-text tables and never asserts anything about timing (the machine is shared:
+compare the ratios printed in one run, not absolute figures across runs).  Writes nothing
+except a temporary Rerun file in section f (deleted afterwards).
+
+Sections:
+
+a. wet normal collisions per second: the vectorised closed form
+   (:func:`forces.wet_normal.wet_normal_collision`, all speeds in one call) against a plain
+   per-point ``solve_ivp`` loop (:func:`runners.theory_wet.integrate_wet_normal`), with the
+   largest difference of e_w between them on the common points;
+b. oblique collisions per second: the vectorised exponential integrator
+   (:func:`runners.theory_oblique.simulate_batch`) against a per-point ``solve_ivp`` loop,
+   via :func:`runners.theory_oblique.benchmark_collisions` (same random points);
+c. injected step cost: the run loop's microseconds per step against a bare ``mj_step`` /
+   ``stepSimulation`` loop on the same model and dt (and the stepper face alone), in free
+   flight (fixed dt before first contact) and in the film (adaptive, fine steps), and
+   PyBullet against MuJoCo on the same scene and dt policy;
+d. every scene preset (and each scene's default) on mujoco and pybullet: steps, simulated
+   time, wall time, outcome, the largest velocity difference between the two engines
+   (relative to the impact speed), and the theory's outcome beside them;
+e. accuracy against cost: post-collision velocities of the default dt policy and of
+   refined / fixed-dt settings against a converged answer (the finest adaptive setting,
+   or the closed form for the wet pair), with the wall time and steps of each;
+f. logging: one run with and without a Rerun log (to a temporary file), and the file size
+   per simulated second.
+
+``quick=True`` keeps every section small (well under a minute in total); ``smoke=True``
+(tests) is a tiny variant of each section that only checks that it runs.  A measurement
+that fails prints an error line for its row and the bench goes on.
+"""
+from __future__ import annotations
+
+import math
+import os
+import sys
+import tempfile
+import time
+import traceback
+from pathlib import Path
+
+SECTIONS = ("a", "b", "c", "d", "e", "f")
+TITLES = {
+    "a": "a. wet normal collisions per second (closed form vs per-point solve_ivp)",
+    "b": "b. oblique collisions per second (vectorised batch vs per-point solve_ivp)",
+    "c": "c. injected step cost (run loop vs bare engine step; PyBullet vs MuJoCo)",
+    "d": "d. every scene preset on mujoco and pybullet, beside the theory",
+    "e": "e. accuracy vs cost (post-collision velocities against a converged answer)",
+    "f": "f. logging cost (Rerun log on vs off)",
+}
+
+
+class _Sizes:
+    """Problem sizes of one bench mode."""
+
+    def __init__(self, mode: str):
+        self.mode = mode
+        full, quick, smoke = mode == "full", mode == "quick", mode == "smoke"
+        self.repeat = 3 if full else (2 if quick else 1)
+        # a
+        self.n_closed = 100_000 if full else (20_000 if quick else 500)
+        self.n_ivp_wet = 50 if full else (15 if quick else 3)
+        # b
+        self.n_batch = 400 if full else (100 if quick else 8)
+        self.n_ivp_obl = 40 if full else (10 if quick else 2)
+        # c
+        self.free_steps = 4000 if full else (2000 if quick else 200)
+        self.film_fraction = 0.001 if full else (0.003 if quick else 0.03)
+        # d
+        self.all_presets = not smoke
+        # e
+        self.e_cases = (("stokes-cradle", "hmu_cs_tk", {}), ("stokes-cradle", "lmu_ss_tk", {}),
+                        ("wet-pair", "fig6.2", {"v_imp": 0.5}))
+        if smoke:
+            self.e_cases = (("wet-pair", "fig6.2", {"v_imp": 0.5}),)
+        # f
+        self.f_scenes = (("stokes-cradle", None, {}), ("oblique-pendulum", "fig6.2", {}))
+        if smoke:
+            self.f_scenes = (("wet-pair", None, {"start": "contact"}),)
+        smoke_only = smoke
+        self.smoke = smoke_only
+
+
+# ------------------------------------------------------------------ helpers
+def _best(fn, repeat: int):
+    """(min wall time over ``repeat`` calls, last return value)."""
+    best, out = math.inf, None
+    for _ in range(max(1, repeat)):
+        t = time.perf_counter()
+        out = fn()
+        dt = time.perf_counter() - t
+        if dt < best:
+            best = dt
+    return best, out
+
+
+def _err_line(label: str, exc: BaseException) -> str:
+    msg = str(exc).splitlines()[0] if str(exc) else ""
+    return f"  {label}: ERROR {type(exc).__name__}: {msg[:160]}"
+
+
+def _table(headers, rows, out):
+    widths = [len(h) for h in headers]
+    for r in rows:
+        for k, c in enumerate(r):
+            widths[k] = max(widths[k], len(c))
+    line = "  " + "  ".join(h.ljust(widths[k]) if k < 2 else h.rjust(widths[k]) for k, h in enumerate(headers))
+    out(line)
+    out("  " + "  ".join("-" * w for w in widths))
+    for r in rows:
+        out("  " + "  ".join(c.ljust(widths[k]) if k < 2 else c.rjust(widths[k]) for k, c in enumerate(r)))
+
+
+def _fmt_rate(x):
+    return f"{x:,.0f}" if x >= 100 else f"{x:.3g}"
+
+
+def _max_du(a: dict, b: dict) -> float:
+    """Largest |component difference| between two velocity records (m/s)."""
+    return max(abs(u - w) for name in a for u, w in zip(a[name], b[name]))
+
+
+def _with_start(spec_scene, sc_def, over: dict, start: str | None) -> dict:
+    over = dict(over)
+    if start is not None and any(p.name == "start" for p in sc_def.params) and "start" not in over:
+        over["start"] = start
+    return over
+
+
+# ------------------------------------------------------------------ a
+def section_a(sz: _Sizes, out) -> None:
+    import numpy as np
+
+    from forces.wet_normal import wet_normal_collision
+    from runners.theory_wet import integrate_wet_normal, pair_params
+    from scenes.catalog import resolve
+
+    spec = resolve("wet-pair", "fig6.2")
+    p = pair_params(spec)
+    # speeds spanning St ~ 0.1 .. 30 around St* ~ 1.45 (log-spaced)
+    K = 6.0 * math.pi * p["mu"] * p["a"] ** 2 / p["m"]
+    v = K * np.geomspace(0.1, 30.0, sz.n_closed)
+    out(f"  wet-pair fig6.2 parameters, St 0.1-30; closed form: {sz.n_closed} speeds in one call; "
+        f"solve_ivp (LSODA, rtol 1e-10): {sz.n_ivp_wet} of them one by one")
+    rows = []
+    try:
+        t_c, res = _best(lambda: wet_normal_collision(v, **p), sz.repeat)
+        pick = np.linspace(0, v.size - 1, sz.n_ivp_wet).astype(int)
+        t_i, ref = _best(lambda: [integrate_wet_normal(float(v[k]), **p) for k in pick], 1)
+        e_ivp = np.array([r["e_w"] for r in ref])
+        de = float(np.max(np.abs(e_ivp - res.e_w[pick])))
+        same = float(np.mean(np.array([r["bounce"] for r in ref]) == res.bounce[pick]))
+        r_c, r_i = v.size / t_c, len(pick) / t_i
+        rows.append(["closed form (vectorised)", f"{v.size}", f"{t_c * 1e3:.1f}", _fmt_rate(r_c), f"{r_c / r_i:.0f}x"])
+        rows.append(["solve_ivp loop", f"{len(pick)}", f"{t_i * 1e3:.1f}", _fmt_rate(r_i), "1x"])
+        _table(["path", "collisions", "wall ms", "collisions/s", "ratio"], rows, out)
+        out(f"  agreement on the {len(pick)} common points: outcome {same * 100:.0f}% equal, max |de_w| = {de:.2e}")
+    except Exception as exc:  # noqa: BLE001 - a bench row never stops the bench
+        out(_err_line("wet normal", exc))
+
+
+# ------------------------------------------------------------------ b
+def section_b(sz: _Sizes, out) -> None:
+    from runners.theory_oblique import benchmark_collisions
+    from scenes.catalog import resolve
+
+    rows = []
+    cases = (("oblique-pendulum", "fig6.2", dict(St_range=(0.1, 2.5), theta_range=(0.0, 70.0))),
+             ("oblique-free", "fig6.3", dict(St_range=(0.02, 0.5), theta_range=(0.0, 75.0))))
+    if sz.smoke:
+        cases = cases[:1]
+    out(f"  {sz.n_batch} random (St_n, theta0) points per case in one batch; solve_ivp (LSODA, rtol 1e-8) "
+        f"on the first {sz.n_ivp_obl}")
+    for scene, preset, kw in cases:
+        label = f"{scene} [{preset}]"
+        try:
+            spec = resolve(scene, preset)
+            r = benchmark_collisions(spec, n=sz.n_batch, n_ivp=sz.n_ivp_obl, **kw)
+            rows.append([label, _fmt_rate(r["batch_per_s"]), _fmt_rate(r["ivp_per_s"]), f"{r['speedup']:.0f}x",
+                         f"{r['outcome_agreement'] * 100:.0f}%", f"{r['max_abs_de_n']:.2e}"])
+        except Exception as exc:  # noqa: BLE001
+            rows.append([label, "ERROR", f"{type(exc).__name__}: {str(exc)[:80]}", "", "", ""])
+    _table(["case", "batch coll/s", "ivp coll/s", "ratio", "same outcome", "max |de_n|"], rows, out)
+
+
+# ------------------------------------------------------------------ c
+def _bare_mujoco(rig, dt, n):
+    import mujoco
+
+    from runners.mujoco_stepper import MujocoStepper
+
+    s = MujocoStepper(rig)
+    m, d = s.model, s.data
+    m.opt.timestep = dt
+    step = mujoco.mj_step
+    t = time.perf_counter()
+    for _ in range(n):
+        step(m, d)
+    wall = time.perf_counter() - t
+    s.close()
+    return wall
+
+
+def _bare_pybullet(rig, dt, n):
+    import pybullet as pb
+
+    from runners.pybullet_stepper import PybulletStepper
+
+    s = PybulletStepper(rig)
+    cid = s.client
+    pb.setPhysicsEngineParameter(fixedTimeStep=dt, numSubSteps=0, physicsClientId=cid)
+    step = pb.stepSimulation
+    t = time.perf_counter()
+    for _ in range(n):
+        step(cid)
+    wall = time.perf_counter() - t
+    s.close()
+    return wall
+
+
+def _face_loop(engine, rig, dt, n):
+    """The stepper face alone: state, push zero forces, step (strings included)."""
+    from runners.engines import engine as engine_info
+
+    s = engine_info(engine).stepper(rig)
+    zero = [(0.0, 0.0, 0.0)] * s.n_bodies
+    t = time.perf_counter()
+    for _ in range(n):
+        s.state()
+        s.push(zero, zero)
+        s.step(dt)
+    wall = time.perf_counter() - t
+    s.close()
+    return wall
+
+
+def _build_time(engine, rig):
+    from runners.engines import engine as engine_info
+
+    t = time.perf_counter()
+    s = engine_info(engine).stepper(rig)
+    wall = time.perf_counter() - t
+    s.close()
+    return wall
+
+
+def section_c(sz: _Sizes, out) -> None:
+    from runners.dt_policy import NumericalSettings
+    from runners.run_loop import run
+    from scenes.catalog import resolve
+    from scenes.rig_builder import rig_from_spec
+
+    dt = 1e-4
+    n = sz.free_steps
+    spec_free = resolve("stokes-cradle", None, {"start": "release"})
+    rig = rig_from_spec(spec_free)
+    t_first = rig.meta["t_first_contact"]
+    n = min(n, int(0.9 * t_first / dt))
+    free = NumericalSettings(policy="fixed", dt=dt, t_max=n * dt * (1 - 1e-9))
+    spec_film = resolve("stokes-cradle", None, {"start": "contact"})
+    film = NumericalSettings(gap_fraction=sz.film_fraction, film_steps=2.0 / sz.film_fraction)
+    out(f"  stokes-cradle default rig (3 spheres, 6 strings).  free flight: {n} fixed steps of {dt:g} s "
+        f"from release (before first contact at {t_first:.3f} s); in the film: start at contact, adaptive "
+        f"gap_fraction {sz.film_fraction:g} (fine steps, both films injected).  Best of {sz.repeat}; us per step, "
+        f"the fixed cost of a run (a zero-step run) subtracted from the run-loop figures.  The bare "
+        "MuJoCo loop includes the string tendons; bare PyBullet has no strings (our stepper adds them).")
+    res: dict = {}
+    rows = []
+    zero_free = free.with_(t_max=0.0)  # the same run stopped before its first step: the fixed cost
+    zero_film = NumericalSettings(t_max=0.0)
+    for eng in ("mujoco", "pybullet"):
+        try:
+            _build_time(eng, rig)  # warm-up: first model compile, imports
+            b, _ = _best(lambda: _build_time(eng, rig), sz.repeat)
+            res[(eng, "build")] = b
+            o_free, _ = _best(lambda: run(spec_free, eng, zero_free), sz.repeat)
+            o_film, _ = _best(lambda: run(spec_film, eng, zero_film), sz.repeat)
+            res[(eng, "fixed")] = o_free
+        except Exception as exc:  # noqa: BLE001
+            out(_err_line(f"{eng} build", exc))
+            continue
+        for label, fn, over in (
+            ("bare engine step", lambda: (_bare_mujoco(rig, dt, n) if eng == "mujoco" else _bare_pybullet(rig, dt, n), n), 0.0),
+            ("stepper face (state+push+step)", lambda: (_face_loop(eng, rig, dt, n), n), 0.0),
+            ("run loop, free flight", lambda: _loop_time(run, spec_free, eng, free), o_free),
+            ("run loop, in the film", lambda: _loop_time(run, spec_film, eng, film), o_film),
+        ):
+            try:
+                best = math.inf
+                steps = 0
+                for _ in range(sz.repeat):
+                    wall, steps = fn()
+                    best = min(best, wall - over)
+                us = best / steps * 1e6
+                res[(eng, label)] = us
+                rows.append([eng, label, f"{steps}", f"{us:.2f}"])
+            except Exception as exc:  # noqa: BLE001
+                rows.append([eng, label, "ERROR", f"{type(exc).__name__}: {str(exc)[:80]}"])
+    _table(["engine", "path", "steps", "us/step"], rows, out)
+    for eng in ("mujoco", "pybullet"):
+        if (eng, "build") in res:
+            out(f"  {eng}: stepper build {res[(eng, 'build')] * 1e3:.2f} ms; fixed cost of a run "
+                f"(rig, pair models, build, close; subtracted above) {res[(eng, 'fixed')] * 1e3:.2f} ms")
+    for eng in ("mujoco", "pybullet"):
+        bare = res.get((eng, "bare engine step"))
+        for label in ("stepper face (state+push+step)", "run loop, free flight", "run loop, in the film"):
+            v = res.get((eng, label))
+            if bare and v:
+                out(f"  {eng}: {label} / bare step = {v / bare:.1f}x")
+    for label in ("bare engine step", "stepper face (state+push+step)", "run loop, free flight", "run loop, in the film"):
+        a, b = res.get(("pybullet", label)), res.get(("mujoco", label))
+        if a and b:
+            out(f"  pybullet / mujoco, {label}: {a / b:.2f}x")
+
+
+def _loop_time(run, spec, eng, settings):
+    r = run(spec, eng, settings)
+    return r.wall_s, r.steps
+
+
+# ------------------------------------------------------------------ d
+def section_d(sz: _Sizes, out) -> None:
+    from runners.run_loop import run
+    from runners.theory import run_theory
+    from scenes.catalog import SCENES, resolve
+
+    start = None if not sz.smoke else "contact"
+    out("  each scene as `cradle run` runs it (default settings" + (", start=contact" if start else ", default start")
+        + "); du = max |u_mujoco - u_pybullet| over spheres and components / v_imp")
+    rows = []
+    for name, sc in SCENES.items():
+        presets = [None] + (list(sc.presets) if sz.all_presets else [])
+        for preset in presets:
+            label = f"{name} [{preset or 'default'}]"
+            try:
+                spec = resolve(name, preset, _with_start(name, sc, {}, start))
+            except Exception as exc:  # noqa: BLE001
+                rows.append([label, "ERROR", f"{type(exc).__name__}: {str(exc)[:80]}"] + [""] * 9)
+                continue
+            v_ref = spec.v_imp
+            try:
+                th = run_theory(spec)
+                th_out, th_ms = th.outcome, f"{th.wall_s * 1e3:.1f}"
+            except Exception as exc:  # noqa: BLE001
+                th_out, th_ms = f"ERROR {type(exc).__name__}", "-"
+            cells, vel = [], {}
+            for eng in ("mujoco", "pybullet"):
+                try:
+                    r = run(spec, eng)
+                    vel[eng] = r.velocities
+                    settled = "" if r.extra.get("settled", True) else "*"
+                    cells += [r.outcome + settled, f"{r.steps}", f"{r.sim_time:.4f}", f"{r.wall_s:.3f}"]
+                except Exception as exc:  # noqa: BLE001
+                    cells += [f"ERROR {type(exc).__name__}", "-", "-", "-"]
+                    out(_err_line(f"{label} on {eng}", exc))
+            du = f"{_max_du(vel['mujoco'], vel['pybullet']) / v_ref:.1e}" if len(vel) == 2 else "-"
+            rows.append([label, th_out, th_ms] + cells + [du])
+    _table(["scene [preset]", "theory", "th ms", "mujoco", "steps", "sim s", "wall s",
+            "pybullet", "steps", "sim s", "wall s", "du/v"], rows, out)
+    out("  * = not settled: the outcome word is the state at the time limit (first contact + t_window)")
+
+
+# ------------------------------------------------------------------ e
+def _e_settings(sz: _Sizes):
+    from runners.dt_policy import NumericalSettings, fixed
+
+    sets = [("adaptive default (f=0.1)", NumericalSettings())]
+    if sz.mode == "full":
+        sets += [("adaptive f=0.03", NumericalSettings(gap_fraction=0.03, film_steps=60)),
+                 ("adaptive f=0.01", NumericalSettings(gap_fraction=0.01, film_steps=200)),
+                 ("adaptive f=0.003", NumericalSettings(gap_fraction=0.003, film_steps=600)),
+                 ("fixed dt=1e-6", fixed(1e-6)), ("fixed dt=3e-7", fixed(3e-7)), ("fixed dt=1e-7", fixed(1e-7))]
+        ref = ("adaptive f=0.001 (reference)", NumericalSettings(gap_fraction=0.001, film_steps=2000))
+    elif sz.mode == "quick":
+        sets += [("adaptive f=0.01", NumericalSettings(gap_fraction=0.01, film_steps=200)),
+                 ("fixed dt=1e-6", fixed(1e-6))]
+        ref = ("adaptive f=0.003 (reference)", NumericalSettings(gap_fraction=0.003, film_steps=600))
+    else:
+        ref = ("adaptive f=0.03 (reference)", NumericalSettings(gap_fraction=0.03, film_steps=60))
+    return sets, ref
+
+
+def section_e(sz: _Sizes, out) -> None:
+    from runners.run_loop import run
+    from runners.theory import run_theory
+    from scenes.catalog import resolve
+
+    sets, ref_set = _e_settings(sz)
+    out("  start=contact, mujoco.  err = max |u - u_ref| over spheres (x) / v_imp; the reference is the finest "
+        "adaptive setting; for the wet pair the closed form is shown too (its row is the theory's)")
+    for scene, preset, over in sz.e_cases:
+        label = f"{scene} [{preset or 'default'}]" + (f" {over}" if over else "")
+        try:
+            spec = resolve(scene, preset, {**over, "start": "contact"})
+        except Exception as exc:  # noqa: BLE001
+            out(_err_line(label, exc))
+            continue
+        v_ref = spec.v_imp
+        out(f"  {label}, v_imp = {v_ref:g} m/s")
+        try:
+            run(spec, "mujoco")  # warm-up (imports, caches): not timed
+            ref = run(spec, "mujoco", ref_set[1])
+        except Exception as exc:  # noqa: BLE001
+            out(_err_line("    reference", exc))
+            continue
+        uref = {k: v[0] for k, v in ref.velocities.items()}
+        theory = None
+        if scene == "wet-pair":
+            try:
+                theory = run_theory(spec)
+            except Exception as exc:  # noqa: BLE001
+                out(_err_line("    theory", exc))
+        rows = []
+
+        def row(name, r, wall):
+            err = max(abs(r.velocities[k][0] - uref[k]) for k in uref) / v_ref
+            cells = [name, r.outcome, f"{r.steps}", f"{wall:.4f}", f"{err:.1e}"]
+            if theory is not None:
+                e_th = max(abs(r.velocities[k][0] - theory.velocities[k][0]) for k in uref) / v_ref
+                cells.append(f"{e_th:.1e}")
+            rows.append(cells)
+
+        for name, s in sets:
+            try:
+                wall, r = _best(lambda: run(spec, "mujoco", s), sz.repeat)
+                row(name, r, wall)
+            except Exception as exc:  # noqa: BLE001
+                rows.append([name, "ERROR", f"{type(exc).__name__}: {str(exc)[:70]}", "", ""]
+                            + ([""] if theory is not None else []))
+        row(ref_set[0], ref, ref.wall_s)
+        if theory is not None:
+            rows.append(["theory (closed form)", theory.outcome, "-", f"{theory.wall_s:.4f}", "-", "0"])
+        heads = ["setting", "outcome", "steps", "wall s", "err vs ref"] + (["err vs theory"] if theory is not None else [])
+        _table(heads, rows, out)
+
+
+# ------------------------------------------------------------------ f
+def section_f(sz: _Sizes, out) -> None:
+    from runners.rerun_log import RerunLog
+    from runners.run_loop import run
+    from scenes.catalog import resolve
+
+    out("  default settings, mujoco; Rerun log to a temporary .rrd (default decimation); best of "
+        f"{sz.repeat}")
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="cradle-bench-") as tmp:
+        for scene, preset, over in sz.f_scenes:
+            label = f"{scene} [{preset or 'default'}]"
+            try:
+                spec = resolve(scene, preset, over)
+                run(spec, "mujoco", log=RerunLog(Path(tmp) / f"{scene}-warm.rrd"))  # warm-up: rerun import
+                t_off, r0 = _best(lambda: run(spec, "mujoco"), sz.repeat)
+                best_on, size = math.inf, 0
+                for k in range(sz.repeat):
+                    path = Path(tmp) / f"{scene}-{k}.rrd"
+                    t = time.perf_counter()
+                    run(spec, "mujoco", log=RerunLog(path))
+                    best_on = min(best_on, time.perf_counter() - t)
+                    size = path.stat().st_size
+                rows.append([label, f"{r0.steps}", f"{r0.sim_time:.3f}", f"{t_off:.3f}", f"{best_on:.3f}",
+                             f"{best_on / t_off:.1f}x", f"{size / 1024:.0f}", f"{size / 1024 / r0.sim_time:.0f}"])
+            except Exception as exc:  # noqa: BLE001
+                rows.append([label, "ERROR", f"{type(exc).__name__}: {str(exc)[:80]}", "", "", "", "", ""])
+    _table(["scene [preset]", "steps", "sim s", "wall off s", "wall on s", "on/off", "file KiB", "KiB per sim s"],
+           rows, out)
+
+
+_FUNCS = {"a": section_a, "b": section_b, "c": section_c, "d": section_d, "e": section_e, "f": section_f}
+
+
+def main(quick: bool = False, smoke: bool = False, sections=None, out=None) -> int:
+    """Run the bench and print its tables.  ``quick``: small sizes (< 60 s in total);
+    ``smoke``: tiny sizes (tests); ``sections``: a subset of 'abcdef'; ``out``: a
+    print-like function (default: print, flushed).  Returns 0."""
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    if out is None:
+        def out(line=""):
+            print(line, flush=True)
+    mode = "smoke" if smoke else ("quick" if quick else "full")
+    sz = _Sizes(mode)
+    chosen = SECTIONS if sections is None else tuple(s for s in SECTIONS if s in sections)
+    t_all = time.perf_counter()
+    out(f"cradle bench ({mode}); python {sys.version.split()[0]}, {os.cpu_count()} cpus; "
+        "wall times are noisy on a shared machine: read the ratios")
+    for s in chosen:
+        out("")
+        out(f"== {TITLES[s]} ==")
+        t = time.perf_counter()
+        try:
+            _FUNCS[s](sz, out)
+        except Exception as exc:  # noqa: BLE001 - a failed section never stops the bench
+            out(_err_line(f"section {s}", exc))
+            out("  " + traceback.format_exc().strip().splitlines()[-1])
+        out(f"  (section {s}: {time.perf_counter() - t:.1f} s)")
+    out("")
+    out(f"bench done in {time.perf_counter() - t_all:.1f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(quick="--quick" in sys.argv, smoke="--smoke" in sys.argv))

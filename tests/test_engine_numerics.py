@@ -1,0 +1,183 @@
+"""Numerics of the engine run loop: the hot-path kernels against the forces/ references,
+stable lubrication injection far past the explicit limit, momentum conservation of the
+rebound impulse, the coupled decay of a three-sphere chain, determinism, settings and
+engine names, and the injected step cost beside a bare mj_step loop.
+"""
+import math
+import pickle
+import time
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+from forces import capillary, lubrication, rebound
+from runners import pair_forces as pf
+from runners.dt_policy import NumericalSettings, fixed
+from runners.engines import ENGINES, engine, make_stepper
+from runners.pair_model import pair_models
+from runners.run_loop import RunUnstable, run
+from scenes.catalog import resolve
+from scenes.params import ParameterError, UsageError
+from scenes.rig_builder import rig_from_spec
+
+
+def _wet_model(**over):
+    spec = resolve("wet-pair", "fig6.2", dict({"strings": False}, **over))
+    return spec, pair_models(spec, rig_from_spec(spec))[0]
+
+
+# ---------------------------------------------------------------- kernels
+def test_scalar_kernels_equal_the_forces_references():
+    spec, pm = _wet_model()
+    for x in (1e-6, 3e-5, 2e-4, 4.19e-4):
+        # same formula, so equal to a few ulps (1e-13 relative)
+        assert pf.lub_resistance(pm.mu, pm.a, x, pm.x_max) == pytest.approx(
+            float(lubrication.normal_resistance(pm.mu, pm.a, x, pm.x_max)), rel=1e-13)
+        assert pf.lub_integral(x, pm.x_max, pm.x_max) == pytest.approx(
+            float(lubrication.lubrication_integral(x, pm.x_max, pm.x_max)), rel=1e-12)
+    for c, v, dt in ((10.0, 0.3, 1e-6), (1e3, -0.2, 1e-3), (1e6, 1.0, 1.0)):
+        assert pf.decay_impulse(c, v, pm.m, dt) == pytest.approx(
+            float(lubrication.exact_decay_force(c, v, pm.m, dt)) * dt, rel=1e-13)
+    for v in (1e-4, 0.05, 0.4, 3.0):
+        mine = pf.rebound_gap(pm, v)
+        ref = rebound.rebound_gap(pm.mu, pm.a, v, pm.x_max, pm.p_gt, pm.x_b, pm.E, pm.nu, pm.x_gt_form)
+        assert mine[0] == pytest.approx(ref[0], rel=1e-12) and mine[1] == ref[1]
+    fspec = resolve("oblique-free", "fig6.3")
+    fm = pair_models(fspec, rig_from_spec(fspec))[0]
+    for x in (0.0, 1e-6, 2e-5, 4.6e-5, 5e-5):
+        assert pf.bridge_force(fm, x) == pytest.approx(
+            float(capillary.bridge_force(x, fm.a, fm.sigma, fm.volume_star, fm.contact_angle)), rel=1e-12, abs=0)
+
+
+def test_step_resistance_is_exact_over_the_traversed_gap():
+    """exact_decay_force with the step resistance gives the end speed w that satisfies the
+    closed form v - w = K I(x - w dt, x) (PHYSICS.md 3) for any step, however stiff."""
+    _, pm = _wet_model()
+    for x, v, dt in ((4e-4, 0.5, 1e-5), (2e-5, 0.3, 5e-5), (5e-6, 0.05, 1e-3), (3e-5, -0.2, 1e-4)):
+        c = pf.lub_step_resistance(pm, x, v, dt)
+        w = v - float(lubrication.exact_decay_force(c, v, pm.m, dt)) * dt / pm.m
+        assert 0.0 <= w / v <= 1.0  # never reverses: stable at any step
+        if v > 0:
+            I = pf.lub_integral(x - w * dt, x, pm.x_max)
+            assert v - w == pytest.approx(pm.K * I, rel=1e-9)
+        else:
+            I = pf.lub_integral(x, x - w * dt, pm.x_max)
+            assert -v + w == pytest.approx(pm.K * I, rel=1e-9)
+
+
+def test_coupled_decay_of_a_chain_matches_the_matrix_exponential():
+    """Two films sharing the middle sphere, c dt/m = 1e3: v' = expm(-A C dt) v exactly, no
+    overshoot (independent per-pair decays would reverse the middle sphere)."""
+    spec = resolve("stokes-cradle", "hmu_cs_tk", {"start": "contact"})
+    rig = rig_from_spec(spec)
+    models = pair_models(spec, rig)
+    n = (1.0, 0.0, 0.0)
+    kin = [(1e-5, n, -1.0, (0, 0, 0)), (1e-5, n, 1.0, (0, 0, 0))]  # middle sphere moving at 1 m/s
+    M = models[0].Mi
+    c = 1e3 * models[0].m / 1e-3
+    out = dict(pf._coupled_decay(models, kin, [(0, c), (1, c)], [-1.0, 1.0], 1e-3))
+    A = np.array([[2 / M, -1 / M], [-1 / M, 2 / M]])
+    v_ref = expm(-A @ np.diag([c, c]) * 1e-3) @ np.array([-1.0, 1.0])
+    J = np.array([out[0], out[1]])
+    v_new = np.array([-1.0, 1.0]) - A @ J
+    assert np.allclose(v_new, v_ref, atol=1e-12)
+    assert np.all(np.abs(v_new) < 1e-6)  # both films killed the motion; no sign reversal
+
+
+# ---------------------------------------------------------------- stability
+def test_lubrication_stable_far_past_explicit_limit_and_converges_to_closed_form():
+    """mu = 1e4 Pa s: the explicit limit m x/(6 pi mu a^2) ~ 1.5e-6 s near the arrest gap;
+    fixed steps of 1e-4 s (~60x past it) stay stable (v_n never reverses, no blow-up) and
+    the arrest gap converges to the closed form I(x_stop, x0; x0) = v0/K (PHYSICS.md 3)."""
+    over = {"mu": 1e4, "p_gt": 1e12, "elastohydro": False, "v_imp": 0.5}
+    spec, pm = _wet_model(**over)
+    target = 0.5 / pm.K
+    from scipy.optimize import brentq
+
+    x_stop = brentq(lambda x: pf.lub_integral(x, pm.x0, pm.x_max) - target, 1e-9, pm.x0 * (1 - 1e-12))
+    explicit_limit = pm.m * x_stop / (6 * math.pi * pm.mu * pm.a**2)
+    errs = []
+    for dt in (1e-4, 1e-5, 1e-6):
+        r = run(spec, settings=fixed(dt, t_max=2e-3))
+        assert r.outcome == "stick"
+        x_min = r.extra["pairs"]["12"]["x_min"]
+        errs.append(abs(x_min - x_stop) / x_stop)
+        for u in r.velocities.values():
+            assert all(math.isfinite(c) for c in u) and abs(u[0]) <= 0.5
+    assert 1e-4 / explicit_limit > 50
+    # the step resistance is exact over the traversed gap, so even the coarsest step lands
+    # on the closed form; what is left (~5e-5) is the travel after the run settles
+    # (|v_n| below 1e-3 v_imp): tolerance 1e-3 at every step size
+    assert max(errs) < 1e-3
+
+
+def test_jump_through_the_film_is_a_clear_diagnostic():
+    spec, _ = _wet_model(v_imp=0.5)
+    with pytest.raises(RunUnstable) as info:
+        run(spec, settings=fixed(1e-4))
+    err = info.value
+    assert "jumped through the film" in str(err) and err.where["pair"] == "12"
+    assert err.result.outcome == "unstable" and err.result.steps >= 1
+
+
+def test_rebound_impulse_conserves_momentum_to_round_off():
+    """Free pair (no strings, no gravity): every injected force is equal and opposite, so
+    the total momentum after the whole run, rebound step included, equals M v_imp to
+    round-off (~1e-16 per step)."""
+    spec, pm = _wet_model(v_imp=0.8)
+    r = run(spec)
+    assert r.outcome == "bounce" and r.extra["pairs"]["12"]["rebounds"] == 1
+    P = sum(pm.Mi * u[0] for u in r.velocities.values())
+    assert P == pytest.approx(pm.Mi * 0.8, rel=1e-13)
+    assert abs(sum(pm.Mi * u[1] for u in r.velocities.values())) < 1e-18
+
+
+# ---------------------------------------------------------------- determinism, settings, names
+def test_rerun_is_identical():
+    spec = resolve("stokes-cradle", "hmu_cs_tk", {"v_imp": 1.6, "start": "contact"})
+    a, b = run(spec).to_dict(), run(spec).to_dict()
+    a.pop("wall_s"), b.pop("wall_s")
+    assert a == b
+
+
+def test_settings_are_picklable_and_checked():
+    s = NumericalSettings(gap_fraction=0.05)
+    assert pickle.loads(pickle.dumps(s)) == s
+    assert fixed(1e-5).dt_fixed == 1e-5 and NumericalSettings(dt=1e-4).dt_coarse == 1e-4
+    with pytest.raises(ParameterError):
+        NumericalSettings(gap_fraction=1.5)
+    with pytest.raises(ParameterError):
+        NumericalSettings(policy="magic")
+
+
+def test_engine_names():
+    assert set(ENGINES) == {"mujoco", "mujoco-native", "pybullet", "pybullet-native"}
+    assert engine("mujoco-native").native and not engine("pybullet").native
+    with pytest.raises(UsageError):
+        engine("bullet3")
+    with pytest.raises(UsageError):
+        run(resolve("wet-pair"), engine="ode")
+
+
+# ---------------------------------------------------------------- cost
+def test_injected_step_cost_beside_bare_mj_step():
+    """Measured side by side in one run (printed for the report): the injected loop costs a
+    small multiple of the bare engine step on the same model.  Bound generous (machine
+    load): < 40x."""
+    import mujoco
+
+    spec = resolve("stokes-cradle", "hmu_cs_tk", {"start": "contact"})
+    rig = rig_from_spec(spec)
+    stepper, _ = make_stepper("mujoco", rig)
+    n = 3000
+    t0 = time.perf_counter()
+    for _ in range(n):
+        mujoco.mj_step(stepper.model, stepper.data)
+    bare = (time.perf_counter() - t0) / n
+    stepper.close()
+    r = run(spec, settings=fixed(2e-7, t_max=n * 2e-7 * 0.999))
+    per_step = r.wall_s / max(r.steps, 1)
+    print(f"\nbare mj_step {bare * 1e6:.2f} us/step; injected loop {per_step * 1e6:.2f} us/step "
+          f"({per_step / bare:.1f}x), {r.steps} steps")
+    assert per_step < 40 * bare + 2e-4
