@@ -57,13 +57,13 @@ class _Sizes:
     def __init__(self, mode: str):
         self.mode = mode
         full, quick, smoke = mode == "full", mode == "quick", mode == "smoke"
-        self.repeat = 3 if full else (2 if quick else 1)
+        self.repeat = 5 if full else (2 if quick else 1)
         # a
         self.n_closed = 100_000 if full else (20_000 if quick else 500)
         self.n_ivp_wet = 50 if full else (15 if quick else 3)
         # b
         self.n_batch = 400 if full else (100 if quick else 8)
-        self.n_ivp_obl = 40 if full else (10 if quick else 2)
+        self.n_ivp_obl = 80 if full else (10 if quick else 2)
         # c
         self.free_steps = 4000 if full else (2000 if quick else 200)
         self.film_fraction = 0.001 if full else (0.003 if quick else 0.03)
@@ -78,8 +78,7 @@ class _Sizes:
         self.f_scenes = (("stokes-cradle", None, {}), ("oblique-pendulum", "fig6.2", {}))
         if smoke:
             self.f_scenes = (("wet-pair", None, {"start": "contact"}),)
-        smoke_only = smoke
-        self.smoke = smoke_only
+        self.smoke = smoke
 
 
 # ------------------------------------------------------------------ helpers
@@ -121,7 +120,7 @@ def _max_du(a: dict, b: dict) -> float:
     return max(abs(u - w) for name in a for u, w in zip(a[name], b[name]))
 
 
-def _with_start(spec_scene, sc_def, over: dict, start: str | None) -> dict:
+def _with_start(sc_def, over: dict, start: str | None) -> dict:
     over = dict(over)
     if start is not None and any(p.name == "start" for p in sc_def.params) and "start" not in over:
         over["start"] = start
@@ -326,6 +325,7 @@ def section_d(sz: _Sizes, out) -> None:
     from scenes.catalog import SCENES, resolve
 
     start = None if not sz.smoke else "contact"
+    differ: list[str] = []
     out("  each scene as `cradle run` runs it (default settings" + (", start=contact" if start else ", default start")
         + "); du = max |u_mujoco - u_pybullet| over spheres and components / v_imp")
     rows = []
@@ -334,7 +334,7 @@ def section_d(sz: _Sizes, out) -> None:
         for preset in presets:
             label = f"{name} [{preset or 'default'}]"
             try:
-                spec = resolve(name, preset, _with_start(name, sc, {}, start))
+                spec = resolve(name, preset, _with_start(sc, {}, start))
             except Exception as exc:  # noqa: BLE001
                 rows.append([label, "ERROR", f"{type(exc).__name__}: {str(exc)[:80]}"] + [""] * 9)
                 continue
@@ -356,9 +356,18 @@ def section_d(sz: _Sizes, out) -> None:
                     out(_err_line(f"{label} on {eng}", exc))
             du = f"{_max_du(vel['mujoco'], vel['pybullet']) / v_ref:.1e}" if len(vel) == 2 else "-"
             rows.append([label, th_out, th_ms] + cells + [du])
+            engine_outs = {cells[0].rstrip("*"), cells[4].rstrip("*")}
+            if not th_out.startswith("ERROR") and not any(o.startswith("ERROR") for o in engine_outs) \
+                    and engine_outs != {th_out}:
+                differ.append(f"{label}: engines {'/'.join(sorted(engine_outs))}, theory {th_out}")
     _table(["scene [preset]", "theory", "th ms", "mujoco", "steps", "sim s", "wall s",
             "pybullet", "steps", "sim s", "wall s", "du/v"], rows, out)
     out("  * = not settled: the outcome word is the state at the time limit (first contact + t_window)")
+    for line in differ:
+        out(f"  outcome differs from the theory: {line}")
+    if any("lmu_cs_tn" in d for d in differ):
+        out("    (lmu_cs_tn: documented in tests/test_cross_engine.py KNOWN_DIFFERENCES - the simultaneous "
+            "integration squeezes the 2-3 bridge during the 1-2 approach; the theory's series does not)")
 
 
 # ------------------------------------------------------------------ e
@@ -388,7 +397,9 @@ def section_e(sz: _Sizes, out) -> None:
 
     sets, ref_set = _e_settings(sz)
     out("  start=contact, mujoco.  err = max |u - u_ref| over spheres (x) / v_imp; the reference is the finest "
-        "adaptive setting; for the wet pair the closed form is shown too (its row is the theory's)")
+        "adaptive setting; for the wet pair the closed form is shown too (its row is the theory's).")
+    out("  Error floor ~1e-5..1e-4: a stuck pair's velocities are read once its relative speed is below "
+        "1e-3 v_imp (the settle rule), so differences below that are not dt error.")
     for scene, preset, over in sz.e_cases:
         label = f"{scene} [{preset or 'default'}]" + (f" {over}" if over else "")
         try:

@@ -17,16 +17,22 @@ speed v_n (after this step's rebound impulses) and stiffness:
   pair just past x_reb (by 1e-4 x_reb): its length is the landing distance over the exact
   end speed w_end = v_n - K I(x - delta, x; x_max) (PHYSICS.md 3), which is what the
   lubrication injection then realises.  The rebound point is then within 1e-4 x_reb of
-  the theory's, which is what near-critical impacts need (e_w is steep there).  Outside the interaction range (film end, or rupture
-  distance of a bridge) the pair may instead take the one step that lands it on the range,
-  ``(x - x_range)/v_n``, so free flight stays coarse right up to film contact;
+  the theory's, which is what near-critical impacts need (e_w is steep there).  A pair
+  driven by a neighbour or the strings (measured closing acceleration g > 0 beyond its
+  own injected force) has its steps shortened to cover the same distance with g;  Outside the interaction range (film end, or rupture
+  distance of a bridge) the pair takes the step that lands it on the range,
+  ``(x - x_range)/v_n``, so free flight stays coarse right up to film contact and the
+  impact speed is measured at first contact;
 - *wet pair receding or slow inside its range*: ``dt <= f x / |v_n|`` (the resistance
   c ~ 1/x changes by at most ~f per step), and ``dt <= x_range / (film_steps v_ref)``
   (``v_ref`` the impact speed) once the pair has been engaged, so slow phases in the film
   (a stuck pair, a slowly separating one) are still resolved against the film (a bridged
   pair at rest before it is hit takes no fine steps: the pair that hits it does);
 - *rotating pair* (tangential lubrication): the line of centres turns by at most
-  ``rotation_step`` rad per step;
+  ``rotation_step`` rad per step, and by at most sqrt(f max(x, x_b)/d) (d the centre
+  distance): semi-implicit Euler on a spinning pair drifts the centre distance by about
+  (omega dt)^2 d per step, which must stay below a fraction of the gap (micron gaps on
+  200 um beads spinning at ~5000 rad/s, Fig. 6.3);
 - *explicit attraction* (capillary bridge): ``dt <= sqrt(2 f max(x, x_b) / |a_n|)``, a_n the
   bridge's relative acceleration;
 - *dry contact* (a law of :mod:`forces.dry`): ``contact_steps`` steps per estimated binary
@@ -42,10 +48,13 @@ rebound gap.  ``dt_min`` is a floor against a pathological zero step.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 from runners.pair_forces import PairPhysics, _film_integral, rebound_gap
 from scenes.params import ParameterError
+
+#: a pair within this fraction of its interaction range counts as in it (landing round-off)
+ENGAGE_TOL = 1e-5
 
 
 @dataclass(frozen=True)
@@ -98,7 +107,7 @@ class NumericalSettings:
     t_window: float | None = None
     max_steps: int = 2_000_000
     energy_factor: float = 4.0
-    rebound_tolerance: float = 0.02
+    rebound_tolerance: float = 0.25
     arrest_fraction: float = 0.01
     beta_stop_deg: float = 180.0
 
@@ -141,6 +150,14 @@ def fixed(dt: float, **kw) -> NumericalSettings:
     return NumericalSettings(policy="fixed", dt=dt, **kw)
 
 
+def _cover(dist: float, v: float, g: float) -> float:
+    """Step that moves a gap by ``dist`` at closing speed v and closing acceleration g >= 0
+    under semi-implicit Euler (v dt + g dt^2 = dist)."""
+    if g <= 0.0:
+        return dist / v
+    return 2.0 * dist / (v + math.sqrt(v * v + 4.0 * g * dist))
+
+
 class DtPolicy:
     """Chooses the next step from the pair kinematics (see the module docstring)."""
 
@@ -172,10 +189,13 @@ class DtPolicy:
                     x_reb = rebound_gap(pm, v)[0]  # with the post-impulse speed
                     rem = x - x_reb
                     window = s.rebound_window * x_reb
+                    # driven pairs (a neighbour pushing, strings): the measured closing
+                    # acceleration g >= 0 that our own injection does not explain
+                    g = rt.g if rt.g > 0.0 else 0.0
                     if rem <= 0.0:  # already inside: the next step's check rebounds it
                         d = s.landing_overshoot * x_reb / v
                     elif rem > window or x >= pm.x_max:
-                        d = f * rem / v
+                        d = _cover(f * rem, v, g)
                     else:
                         # land just past the rebound gap: the exact end speed over the
                         # landing distance (pure lubrication) fixes the step
@@ -183,11 +203,10 @@ class DtPolicy:
                         if delta >= x:
                             delta = 0.5 * (x + rem)
                         w_end = v - pm.K * _film_integral(x - delta, x, pm.x_max)
-                        d = delta / w_end if w_end > 0.0 else f * window / v
-                    if x > xr:
-                        d_enter = (x - xr) / v
-                        if d_enter > d:
-                            d = d_enter
+                        d = _cover(delta, w_end, g) if w_end > 0.0 else _cover(f * window, v, g)
+                    if x > xr * (1.0 + ENGAGE_TOL):
+                        # land on the film (or bridge) boundary; once there, step in
+                        d = (x - xr) / v
                 elif x < xr and v < 0.0:
                     d = -f * x / v
                 else:
@@ -197,7 +216,11 @@ class DtPolicy:
                     if cap < d:
                         d = cap
                     if pm.tangential and rt.omega:
-                        dr = s.rotation_step / abs(rt.omega)
+                        # turn by at most rotation_step, and keep the integrator's radial
+                        # drift of a spinning pair, ~(omega dt)^2 d per step, below f x
+                        dcen = x + pm.Ri + pm.Rj
+                        turn = min(s.rotation_step, math.sqrt(f * max(x, pm.x_b) / dcen))
+                        dr = turn / abs(rt.omega)
                         if dr < d:
                             d = dr
                     if pm.bridge and rt.F_c > 0.0:

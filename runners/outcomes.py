@@ -35,7 +35,7 @@ OBLIQUE = ("oblique-pendulum", "oblique-free")
 #: are 2R + x0 apart (film contact at the bottom of the swing), the theory's 4a = 2R, so a
 #: pair stuck at x < x0 feels a string pull apart of about M g (x0 - x)/l, ~5e-4 of the
 #: impact deceleration scale v_n0^2/x0 at St_n ~ 0.5: noise for the outcome, which this
-#: tolerance absorbs.
+#: tolerance absorbs.  Free pairs (no strings) use g > 0 strictly.
 ARREST_G_TOL = 1e-3
 
 
@@ -59,10 +59,11 @@ def settled(scene: str, phys, kin, settle_speed: float, beta_stop: float = math.
         if rt.film is SEPARATED:
             return "B" if rt.bounced else "SRS"
         fa = phys.v_arrest / phys.v_ref if phys.v_ref > 0 else 0.01
-        gscale = rt.v_in * rt.v_in / phys.models[0].x0
-        if abs(rt.v_n) <= fa * rt.v_in and rt.g > -ARREST_G_TOL * gscale and rt.film is not REBOUND:
+        g_tol = ARREST_G_TOL * rt.v_in * rt.v_in / phys.models[0].x0 if strings else 0.0
+        if abs(rt.v_n) <= fa * rt.v_in and rt.g > -g_tol and rt.film is not REBOUND:
             return "S"
-        if rt.omega0 > 0.0 and rt.omega < 0.0:
+        w_tol = 1e-9 * rt.v_in / (phys.models[0].Ri + phys.models[0].Rj)  # round-off spin of a head-on swing
+        if rt.omega0 > w_tol and rt.omega < -w_tol:
             return "S"
         if strings and abs(rt.beta) >= beta_stop:
             return "S"

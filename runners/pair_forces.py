@@ -26,14 +26,17 @@ Per step, for every pair of the rig (models from :mod:`runners.pair_model`):
    A = G M^-1 G^T the pairs' inverse-mass (Delassus) matrix and C = diag(c); per-pair
    decays applied independently overshoot the shared middle sphere (its velocity ends
    reversed for c dt/m >> 1).  For one pair expm(-A C dt) = exp(-c dt/m): exactly
-   exact_decay_force;
+   exact_decay_force.  An impulse on one pair that drives a neighbour into its rebound gap
+   rebounds it in the same instant (:meth:`PairPhysics._chain`, the binary series);
 5. **dry contact** (newtons-cradle): the registry law F(xi, dxi, state) with xi = -x,
    dxi = v_n, explicit, its history state committed only on accepted steps
    (:meth:`PairPhysics.commit`); the hard-sphere law is the rebound impulse at touch;
 6. **tangential lubrication** F_t = -2 pi mu a ln(2a/x_log) u_t (Table 6.1, eq. 5.5 inner
    term), applied at the contact point, so it exerts the torques R x F on the spheres; also
    injected by exact decay of u_t with the contact-point inverse mass W_t;
-7. **capillary bridge** (oblique-free): the Mikami force out to rupture, explicit.
+7. **capillary bridge** (oblique-free): the Mikami force out to rupture; inside the film
+   solved together with the lubrication (:func:`lub_forced_end_speed`, exact over the
+   traversed gap, so a creeping approach creeps at F_c/c); explicit outside it.
 
 The per-step path is plain Python floats and tuples (a numpy call on a 3-vector costs more
 than the engine step).  The scalar kernels below restate the formulas of
@@ -170,6 +173,52 @@ def lub_step_resistance(pm: PairModel, x: float, v: float, dt: float) -> float:
     return pm.m * math.log(av / s_) / dt
 
 
+def lub_forced_end_speed(pm: PairModel, x: float, v: float, dt: float, a: float) -> float:
+    """End-of-step approach speed w under lubrication plus a constant closing acceleration
+    ``a`` (the capillary bridge, F_c/m), exact over the gap the step traverses:
+    w = v + a dt - K I_signed(x -> x - w dt), with I_signed = +I(x - w dt, x) when the gap
+    closes (w > 0) and -I(x, x - w dt) when it opens.  The left side minus the right is
+    strictly increasing in w, so the root is unique; it lies between 0 and v + a dt.  In a
+    creeping approach (c dt/m >> 1) it gives the creep speed F_c/c(x), where an explicit
+    force added to an exponential decay would creep at ~a dt.
+    """
+    X = pm.x_max
+    K = pm.K
+    target = v + a * dt
+
+    def phi(w):
+        x2 = x - w * dt
+        if w > 0.0:
+            return _film_integral(x2, x, X) if x2 > 0.0 else math.inf
+        if w < 0.0:
+            return -_film_integral(x, x2, X)
+        return 0.0
+
+    lo, hi = (0.0, target) if target > 0.0 else (target, 0.0)
+    if lo == hi:
+        return 0.0
+    w = 0.5 * (lo + hi)
+    for _ in range(200):
+        h = w - target + K * phi(w)
+        if h > 0.0:
+            hi = w
+        else:
+            lo = w
+        x2 = x - w * dt
+        if 0.0 < x2 < X:
+            f = 1.0 - x2 / X
+            dh = 1.0 + K * dt * f * f / x2
+            w_new = w - h / dh
+        else:
+            w_new = 0.5 * (lo + hi)
+        if not (lo < w_new < hi):
+            w_new = 0.5 * (lo + hi)
+        if abs(w_new - w) <= 1e-13 * (abs(target) + 1e-300):
+            return w_new
+        w = w_new
+    return w
+
+
 def rebound_gap(pm: PairModel, v_n: float) -> tuple[float, str]:
     """Largest of x_gt (current v_n, ``pm.x_gt_form``), x_r (if E, nu set) and x_b (m),
     with its criterion name (= :func:`forces.rebound.rebound_gap`, scalar)."""
@@ -269,7 +318,7 @@ class PairPhysics:
     towards zero, so "stopped" needs a threshold)."""
 
     def __init__(self, models: Sequence[PairModel], n_bodies: int, masses, inertias, v_ref: float,
-                 arrest_fraction: float = 0.01, inject: bool = True, rebound_tolerance: float = 0.02):
+                 arrest_fraction: float = 0.01, inject: bool = True, rebound_tolerance: float = 0.25):
         self.models = tuple(models)
         self.n = n_bodies
         self.M = tuple(masses)
@@ -317,6 +366,17 @@ class PairPhysics:
         va = self.v_arrest
         for k, (pm, rt, kn) in enumerate(zip(self.models, self.rt, kin)):
             x, n, v, u_t = kn
+            if pm.tangential and rt.engaged and rt.n_prev is not None:
+                # spinning pair: the engine's velocities belong to the step just taken
+                # (semi-implicit Euler), i.e. to mid-step, where the line of centres was
+                # n_mid; projected on the end-of-step n they carry a spurious outward
+                # omega^2 d dt/2 (~1 % of v_n0 for the Fig. 6.3 beads), so the film
+                # decisions use the mid-step normal
+                p_ = rt.n_prev
+                mx, my, mz = p_[0] + n[0], p_[1] + n[1], p_[2] + n[2]
+                mn = math.sqrt(mx * mx + my * my + mz * mz)
+                ui, uj = U[pm.i], U[pm.j]
+                v = -((uj[0] - ui[0]) * mx + (uj[1] - ui[1]) * my + (uj[2] - ui[2]) * mz) / mn
             rt.x_prev = rt.x
             rt.x, rt.v_n = x, v
             # dv_n/dt = -F_injected/m + g: g is what the bodies and strings do (centrifugal,
@@ -376,7 +436,9 @@ class PairPhysics:
         for k, pm in enumerate(self.models):
             n = kin[k][1]
             di, dj = du[pm.i], du[pm.j]
-            out.append(kin[k][2] - ((dj[0] - di[0]) * n[0] + (dj[1] - di[1]) * n[1] + (dj[2] - di[2]) * n[2]))
+            rt = self.rt[k]
+            v0 = rt.v_n if pm.tangential and rt.n_prev is not None else kin[k][2]
+            out.append(v0 - ((dj[0] - di[0]) * n[0] + (dj[1] - di[1]) * n[1] + (dj[2] - di[2]) * n[2]))
         return out
 
     def _chain(self, t, kin, U, events, impulses, max_rounds=200):
@@ -472,7 +534,7 @@ class PairPhysics:
     def _wet(self, pm, rt, k, x, n, v, U, events, impulses, t, st):
         va = self.v_arrest
         if not rt.engaged:
-            if x <= pm.x_range and v > va:
+            if x <= pm.x_range * (1.0 + 1e-5) and v > va:  # round-off of the placed/landed gap
                 self._engage(rt, t, n, v, U, pm)
                 if pm.tangential:
                     rt.omega0 = rt.omega = (n[0] * rt.du_in[1] - n[1] * rt.du_in[0]) / (x + pm.Ri + pm.Rj)
@@ -480,6 +542,20 @@ class PairPhysics:
             else:
                 return
         film = rt.film
+        if film is not APPROACH and v > 0.0 and x < pm.x_f:
+            # a stuck, rebounding or separated pair closing again: the rebound criteria
+            # hold in every state (asperities touch however slowly the gap closes)
+            x_reb, crit = rebound_gap(pm, v)
+            if x <= x_reb:
+                rt.x_reb, rt.criterion = x_reb, crit
+                impulses[k] = pm.m * (1.0 + pm.e_dry) * v
+                rt.film = REBOUND
+                rt.bounced = True
+                rt.n_rebounds += 1
+                rt.v_reb = v
+                events.append((pm.name, "rebound", f"{crit} at x={x:.6g} m (x_reb={x_reb:.6g} m), v_n={v:.6g} m/s "
+                               f"(from {film.value})"))
+                return
         if film is APPROACH:
             if v > 0.0:
                 x_reb, crit = rebound_gap(pm, v)
@@ -557,7 +633,11 @@ class PairPhysics:
         inv_dt = 1.0 / dt
         # normal impulses per pair (rebound + lubrication), then explicit normal forces
         J = list(impulses)
-        vstar = [kn[2] for kn in kin]
+        # approach speeds (spinning pairs: at the mid-step normal, see transitions; the
+        # stiff lubrication would otherwise "correct" the projection artefact into a real
+        # inward drift of omega^2 d dt/2)
+        vstar = [rt.v_n if pm.tangential and rt.n_prev is not None else kn[2]
+                 for pm, rt, kn in zip(models, rts, kin)]
         if any(impulses):
             # velocity change of each body from the rebound impulses, then v_n* of all pairs
             du = [[0.0, 0.0, 0.0] for _ in range(n_b)]
@@ -582,10 +662,23 @@ class PairPhysics:
             c = lub_step_resistance(pm, kin[k][0], vstar[k], dt)
             if c > 0.0:
                 act.append((k, c))
+        # capillary bridge: integrated together with the lubrication decay (below)
+        bridge_done = [False] * len(models)
+        for k, pm in enumerate(models):
+            if pm.bridge:
+                rts[k].F_c = bridge_force(pm, kin[k][0]) if rts[k].film is not SEPARATED else 0.0
         if act:
             if len(act) == 1 or not self._coupled:
                 for k, c in act:
-                    J[k] += decay_impulse(c, vstar[k], models[k].m, dt)
+                    pm = models[k]
+                    Fc = rts[k].F_c if pm.bridge else 0.0
+                    if Fc > 0.0:
+                        # lubrication and bridge together, exact over the traversed gap
+                        w = lub_forced_end_speed(pm, kin[k][0], vstar[k], dt, Fc / pm.m)
+                        J[k] += pm.m * (vstar[k] - w)
+                        bridge_done[k] = True
+                    else:
+                        J[k] += decay_impulse(c, vstar[k], pm.m, dt)
             else:
                 for k, Jk in _coupled_decay(models, kin, act, vstar, dt):
                     J[k] += Jk
@@ -601,12 +694,13 @@ class PairPhysics:
                     rt.dry_pending = new_state
                 else:
                     rt.dry_pending = self._laws[k].initial_state()
-            rt.F_n = F
-            rt.Fn_prev = F
-            if pm.bridge and rt.film is not SEPARATED:
-                Fc = bridge_force(pm, x)
-                rt.F_c = Fc
-                F -= Fc
+            if bridge_done[k]:
+                rt.F_n = F + rt.F_c  # the non-bridge part (for the g estimate)
+            else:
+                rt.F_n = F
+                if pm.bridge:
+                    F -= rt.F_c
+            rt.Fn_prev = rt.F_n
             if F:
                 i, j = pm.i, pm.j
                 ax, ay, az = F * n[0], F * n[1], F * n[2]

@@ -67,8 +67,6 @@ def run(spec: SceneSpec, engine: str = "mujoco", settings: NumericalSettings | N
 
         rig = rig_from_spec(spec)
     scene = spec.scene
-    if scene == "newtons-cradle" and spec["law"] == "hard" and info.native:
-        pass  # the native baseline just uses the engine's contacts
     v_ref = float(spec.v_imp)
     arrest = spec.get("arrest_fraction")
     arrest = settings.arrest_fraction if arrest is None else float(arrest)
@@ -185,14 +183,17 @@ def _result(spec, engine, outcome, st, rig, phys, events, steps, wall0, extra) -
     pm0 = phys.models[0]
     if pm0.kind == "wet":
         numbers["St"] = float(stokes_number(pm0.m, u0, pm0.mu, pm0.a))
-        if pm0.tangential:
-            n0, du0 = phys.rt[0].n_in, phys.rt[0].du_in
-            if n0 is not None:
-                vn0 = -(du0[0] * n0[0] + du0[1] * n0[1] + du0[2] * n0[2])
-                numbers["St_n"] = float(stokes_number(pm0.m, vn0, pm0.mu, pm0.a))
-                w0 = phys.rt[0].omega0
-                if pm0.sigma > 0:
-                    numbers["Ce"] = pm0.m * w0 * w0 / pm0.sigma
+        n0, du0 = phys.rt[0].n_in, phys.rt[0].du_in
+        if pm0.tangential and n0 is not None:
+            # measured at film contact: St from the relative speed |du|, St_n from its
+            # normal part, Ce = m w0^2/sigma with w0 = |du| sin(theta0)/(4a) (eq. 6.1)
+            vn0 = -(du0[0] * n0[0] + du0[1] * n0[1] + du0[2] * n0[2])
+            speed = math.sqrt(du0[0] ** 2 + du0[1] ** 2 + du0[2] ** 2)
+            numbers["St"] = float(stokes_number(pm0.m, speed, pm0.mu, pm0.a))
+            numbers["St_n"] = float(stokes_number(pm0.m, vn0, pm0.mu, pm0.a))
+            if pm0.sigma > 0:
+                w0 = math.sqrt(max(speed * speed - vn0 * vn0, 0.0)) / (4.0 * pm0.a)
+                numbers["Ce"] = pm0.m * w0 * w0 / pm0.sigma
     pairs = {}
     for pm, rt in zip(phys.models, phys.rt):
         pairs[pm.name] = {"film": rt.film.value, "rebounds": rt.n_rebounds, "stuck": rt.stuck,

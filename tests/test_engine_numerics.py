@@ -113,7 +113,9 @@ def test_lubrication_stable_far_past_explicit_limit_and_converges_to_closed_form
 
 
 def test_jump_through_the_film_is_a_clear_diagnostic():
-    spec, _ = _wet_model(v_imp=0.5)
+    """Fixed 1e-4 s steps at 1 m/s move the gap 100 um per step: the step that crosses the
+    rebound gap (~117 um) lands at 51 um, far past it - stopped with where and why."""
+    spec, _ = _wet_model(v_imp=1.0)
     with pytest.raises(RunUnstable) as info:
         run(spec, settings=fixed(1e-4))
     err = info.value
@@ -181,3 +183,59 @@ def test_injected_step_cost_beside_bare_mj_step():
     print(f"\nbare mj_step {bare * 1e6:.2f} us/step; injected loop {per_step * 1e6:.2f} us/step "
           f"({per_step / bare:.1f}x), {r.steps} steps")
     assert per_step < 40 * bare + 2e-4
+
+
+class _CountingLog:
+    """A RunLog that records what the loop calls (the hooks of runners/runlog.py)."""
+
+    def __init__(self):
+        self.calls = {"begin": 0, "step": 0, "event": [], "end": []}
+
+    def begin(self, spec, engine, rig=None):
+        self.calls["begin"] += 1
+
+    def step(self, t, positions, pairs):
+        self.calls["step"] += 1
+        assert set(pairs["12"]) >= {"gap", "v_n", "F_n", "pressure"}
+
+    def event(self, t, pair, kind, detail=""):
+        self.calls["event"].append(kind)
+
+    def end(self, result):
+        self.calls["end"].append(result.outcome)
+
+
+def test_log_hooks_including_an_unstable_stop():
+    log = _CountingLog()
+    r = run(_wet_model(v_imp=0.8)[0], log=log)
+    c = log.calls
+    assert c["begin"] == 1 and c["step"] == r.steps and c["end"] == ["bounce"]
+    assert c["event"][:3] == ["approach", "rebound", "separated"] and c["event"][-1] == "outcome"
+    log = _CountingLog()
+    with pytest.raises(RunUnstable):
+        run(_wet_model(v_imp=1.0)[0], settings=fixed(1e-4), log=log)
+    assert log.calls["end"] == ["unstable"] and log.calls["event"][-1] == "unstable"
+
+
+def test_native_baselines_run():
+    """'mujoco-native' / 'pybullet-native': the engines' own sphere contacts, nothing
+    injected - a baseline run that settles, not our physics (MuJoCo's default soft contact
+    is very dissipative: the dry cradle's striker follows)."""
+    spec = resolve("newtons-cradle", None, {"start": "contact"})
+    r = run(spec, engine="mujoco-native")
+    assert r.extra["settled"]
+    total = sum(u[0] for u in r.velocities.values())
+    assert total == pytest.approx(0.5, rel=0.05)  # momentum along the line (strings act ~ms)
+    # PyBullet's own contacts (restitution, friction, resting contact) neither settle within
+    # the window nor conserve the line momentum here: a baseline only, checked to run
+    r = run(spec, engine="pybullet-native")
+    assert r.engine == "pybullet-native" and all(math.isfinite(c) for u in r.velocities.values() for c in u)
+
+
+def test_mujoco_and_pybullet_integrate_the_same_equations():
+    """Same rig, same injected forces, semi-implicit Euler in both: identical to 1e-9 v."""
+    spec = resolve("stokes-cradle", "hmu_cs_tk", {"v_imp": 1.15, "start": "contact"})
+    a, b = run(spec, engine="mujoco"), run(spec, engine="pybullet")
+    assert a.outcome == b.outcome == "RNC" and a.steps == b.steps
+    for k in a.velocities:
+        assert a.velocities[k][0] == pytest.approx(b.velocities[k][0], abs=1e-9)

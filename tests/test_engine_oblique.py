@@ -1,0 +1,142 @@
+"""Oblique wet collisions on the engines (ch. 5-6): the strings' force on a rotated doublet
+against eqs 5.6-5.7, S/SRS/B against :func:`runners.theory_oblique.oblique_theory` on a
+small grid, and the free pair's St_n* and Ce* (Fig. 6.3) against the theory's.
+
+Centrifugal, Coriolis and string forces are not injected: they come out of the bodies and
+strings; the injected physics is normal and tangential lubrication (torques R x F at the
+contact), rebound criteria with e_dry and, free, the capillary bridge.
+"""
+import dataclasses
+import math
+
+import pytest
+
+from forces.strings import string_forces
+from runners.engines import make_stepper
+from runners.run_loop import run
+from runners.theory_oblique import critical_centrifugal, critical_stokes, oblique_theory
+from scenes.catalog import resolve
+from scenes.rig import SphereBody, StringSpec
+from scenes.rig_builder import rig_from_spec
+
+
+def _rotated_doublet(beta, L=1.0):
+    """Two pendulum spheres whose pivots are 2R = 4a apart (the source's rig, ch. 5.3),
+    the doublet turned by beta about its centre, at rest, each string at the stretch of
+    the at-rest tension T = M g cos(phi) (so only the arc component of gravity acts)."""
+    spec = resolve("oblique-pendulum", "fig6.2", {"theta0": 0.0, "string_length": L})
+    rig = rig_from_spec(spec)
+    R, M = spec.radius, spec.sphere_mass
+    k = rig.strings[0].stiffness
+    H = 1.2 * L
+    n0, n = (1.0, 0.0), (math.cos(beta), math.sin(beta))
+    spheres, strings = [], []
+    for idx, sgn in ((0, -1.0), (1, 1.0)):
+        piv = (sgn * R * n0[0], sgn * R * n0[1], H)
+        pos_h = (sgn * R * n[0], sgn * R * n[1])
+        off = math.hypot(pos_h[0] - piv[0], pos_h[1] - piv[1])
+        d = L
+        for _ in range(50):
+            cphi = math.sqrt(1.0 - (off / d) ** 2)
+            d = L + M * 9.81 * cphi / k
+        z = H - math.sqrt(d * d - off * off)
+        spheres.append(SphereBody(f"sphere_{idx + 1}", R, M, (pos_h[0], pos_h[1], z)))
+        strings.append(StringSpec(f"string_{idx + 1}", idx, piv, L, k))
+    return spec, dataclasses.replace(rig, spheres=tuple(spheres), strings=tuple(strings)), n
+
+
+@pytest.mark.parametrize("engine", ["mujoco", "pybullet"])
+@pytest.mark.parametrize("beta_deg", [10.0, 45.0, 90.0, 150.0])
+def test_string_force_on_rotated_doublet_matches_eqs_5_6_5_7(engine, beta_deg):
+    """Forces measured from one 1 us engine step (F = M du/dt, no injected forces),
+    split into the doublet's normal and tangent: within 2 % of eqs 5.6-5.7 (measured
+    ~1e-4: the difference of stretched and rest string length, Mg/k ~ 0.05 %)."""
+    beta = math.radians(beta_deg)
+    spec, rig, n = _rotated_doublet(beta)
+    stepper, _ = make_stepper(engine, rig)
+    zero = [(0.0, 0.0, 0.0)] * 2
+    stepper.push(zero, zero)
+    dt = 1e-6
+    stepper.step(dt)
+    u = stepper.state().velocities
+    stepper.close()
+    M = spec.sphere_mass
+    Fi = [M * c / dt for c in u[0]]
+    Fj = [M * c / dt for c in u[1]]
+    t = (-n[1], n[0])  # z x n: the direction of increasing beta
+    F_Sn = 0.5 * ((Fi[0] * n[0] + Fi[1] * n[1]) - (Fj[0] * n[0] + Fj[1] * n[1]))
+    F_St = 0.5 * ((Fj[0] * t[0] + Fj[1] * t[1]) - (Fi[0] * t[0] + Fi[1] * t[1]))
+    Sn, St = string_forces(beta, spec.m, spec.a, 1.0)
+    assert F_Sn == pytest.approx(float(Sn), rel=0.02)
+    assert F_St == pytest.approx(float(St), rel=0.02)
+
+
+GRID = [(0.0, 0.5), (0.0, 3.0), (30.0, 0.5), (30.0, 3.0), (45.0, 1.0), (65.0, 0.5), (65.0, 3.0)]
+
+
+@pytest.mark.parametrize("theta0,St", GRID)
+def test_outcomes_agree_with_theory_on_a_grid(theta0, St):
+    """S/SRS/B at points away from the boundaries (theory St*(theta0) from first
+    principles: ~1.45 head-on, lower at large angles); for B also e_n within 1 %
+    (measured <= 0.2 %) and theta_R within 10 % (the engine's pivots are 2R + x0 apart,
+    the theory's 2R: measured 1-4 % for B; SRS rotations differ up to ~12 %, not asserted)."""
+    spec = resolve("oblique-pendulum", "fig6.2", {"theta0": theta0, "St": St})
+    r = run(spec)
+    th = oblique_theory(spec)
+    assert r.outcome == th.outcome and r.extra["settled"]
+    if r.outcome == "B":
+        e, e_t = r.restitution["12"]["e_n"], th.restitution["12"]["e_n"]
+        assert e == pytest.approx(e_t, rel=0.01)
+        if theta0 > 0:
+            assert r.restitution["12"]["theta_R_deg"] == pytest.approx(th.restitution["12"]["theta_R_deg"], rel=0.1)
+    assert r.numbers["St_n"] == pytest.approx(St, rel=5e-3)  # measured at film contact after the swing (<= 0.15 %)
+
+
+def _free(St=None, Ce=None, theta0=0.0):
+    spec0 = resolve("oblique-free", "fig6.3")
+    if Ce is not None:
+        v0 = 4.0 * spec0.a * math.sqrt(Ce * float(spec0["sigma"]) / spec0.m) / math.sin(math.radians(theta0))
+        return resolve("oblique-free", "fig6.3", {"v_imp": v0, "theta0": theta0})
+    return resolve("oblique-free", "fig6.3", {"St": St, "theta0": theta0})
+
+
+def _bisect(make, lo, hi, n, engine):
+    stuck = lambda s: run(s, engine=engine).outcome == "S"  # noqa: E731
+    assert stuck(make(lo)) and not stuck(make(hi))
+    for _ in range(n):
+        mid = math.sqrt(lo * hi)
+        if stuck(make(mid)):
+            lo = mid
+        else:
+            hi = mid
+    return math.sqrt(lo * hi)
+
+
+def test_free_pair_critical_numbers_match_theory():
+    """Fig. 6.3 beads (free, bridge to rupture): St_n* (head-on) and Ce* (60 deg) by
+    geometric bisection on the engine, within 5 % of the theory's (5 halvings: resolution
+    ~2 %).  Runs on PyBullet: at St_n ~ 0.1 the 2 m/s micro-collision needs ~1e7 m/s^2,
+    which MuJoCo's model units (length 1e-4 m, time 1 s) turn into qacc > 1e10, MuJoCo's
+    'huge value' limit (reported to the builder's owner); the Ce* runs (0.6 m/s) work on
+    both, and MuJoCo is checked at one point on each side."""
+    st_th = float(critical_stokes(_free(1.0), 0.0))
+    ce_th = float(critical_centrifugal(_free(1.0), 60.0))
+    st = _bisect(lambda s: _free(St=s), 0.08, 0.16, 5, "pybullet")
+    ce = _bisect(lambda c: _free(Ce=c, theta0=60.0), 3.0, 6.0, 5, "pybullet")
+    assert st == pytest.approx(st_th, rel=0.05)
+    assert ce == pytest.approx(ce_th, rel=0.05)
+    assert run(_free(Ce=0.9 * ce_th, theta0=60.0)).outcome == "S"
+    assert run(_free(Ce=1.1 * ce_th, theta0=60.0)).outcome == "SRS"
+
+
+@pytest.mark.parametrize("engine", ["mujoco", "pybullet"])
+def test_bridge_creep_arrests_where_the_theory_does(engine):
+    """Free beads at St_n ~ 0.003 (scene default): the bridge pulls the pair through the
+    film at the creep speed F_c/c(x) (c dt/m >> 1 at the engine's steps, so bridge and
+    lubrication are solved together); the approach is arrested (|v_n| < 1 % v_n0 with the
+    bridge holding it: S) at the theory's gap within 1 % (measured 0.1 %)."""
+    spec = resolve("oblique-free")
+    r = run(spec, engine=engine)
+    th = oblique_theory(spec)
+    assert r.outcome == th.outcome == "S"
+    assert r.extra["pairs"]["12"]["x_min"] == pytest.approx(th.extra["x_end"], rel=0.01)
