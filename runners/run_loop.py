@@ -145,6 +145,8 @@ def run(spec: SceneSpec, engine: str = "mujoco", settings: NumericalSettings | N
             vstar = phys.post_impulse_speeds(kin, impulses) if any(impulses) else None
             dt = policy.choose(kin, vstar)
             forces, torques = phys.forces(st, kin, dt, impulses)
+            if logging:  # the state at t with the forces held over [t, t + dt]
+                log.step(t, st.positions, phys.pair_quantities())
             stepper.push(forces, torques)
             try:
                 stepper.step(dt)
@@ -155,13 +157,16 @@ def run(spec: SceneSpec, engine: str = "mujoco", settings: NumericalSettings | N
             phys.commit()
             steps += 1
             st = stepper.state()
-            if logging:
-                log.step(st.time, st.positions, phys.pair_quantities())
     except RunUnstable:
         raise
     except BaseException:
         stepper.close()
+        close = getattr(log, "close", None)
+        if close is not None:  # keep what was buffered (Ctrl-C, a bug): written as incomplete
+            close()
         raise
+    if logging:  # the final state (its gap and speed; the forces of the last step)
+        log.step(st.time, st.positions, phys.pair_quantities())
     settled = outcome is not None
     if outcome is None:
         outcome = outcomes.outcome_word(scene, phys, kin, st.velocities)

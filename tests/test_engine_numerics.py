@@ -209,7 +209,8 @@ def test_log_hooks_including_an_unstable_stop():
     log = _CountingLog()
     r = run(_wet_model(v_imp=0.8)[0], log=log)
     c = log.calls
-    assert c["begin"] == 1 and c["step"] == r.steps and c["end"] == ["bounce"]
+    # one sample per step (the state at its start) plus the final state
+    assert c["begin"] == 1 and c["step"] == r.steps + 1 and c["end"] == ["bounce"]
     assert c["event"][:3] == ["approach", "rebound", "separated"] and c["event"][-1] == "outcome"
     log = _CountingLog()
     with pytest.raises(RunUnstable):

@@ -357,9 +357,6 @@ def test_real_run_read_back_equals_result(tmp_path):
     assert info["blueprint"]
 
 
-@pytest.mark.xfail(strict=True, reason="run_loop logs each step's pair quantities (computed from the state "
-                   "at t) with the time and positions of t + dt, and never logs the final state's gap: "
-                   "the plots lag one step and a stick run's x_min is missing (see the rerun-log report)")
 def test_real_run_pair_quantities_are_stamped_with_their_own_time(tmp_path):
     bounce = _wet_pair_run(tmp_path / "bounce.rrd", 0.5)
     info = inspect_rrd(tmp_path / "bounce.rrd")
