@@ -8,7 +8,7 @@
     cradle export SCENE --format mjcf [--preset NAME] [--set ...] [-o PATH] [--force]
     cradle inspect PATH.rrd
     cradle demo
-    cradle bench [--quick]
+    cradle bench [--quick | --smoke] [--sections abcdef]
 
 A user's mistake (unknown scene, preset, parameter, engine; a value out of range) exits
 with status 2 and one line naming the parameter, value, allowed range and unit.  A run
@@ -152,7 +152,10 @@ def summary(result) -> str:
     except Exception:  # a summary never fails a run
         pass
     cost = f"  cost         wall {result.wall_s * 1e3:.1f} ms"
-    if result.steps:
+    if result.engine == "theory":
+        if result.extra.get("n_collisions"):
+            cost += f", {result.extra['n_collisions']} binary collisions"
+    elif result.steps:
         cost += f", {result.steps} steps, sim {result.sim_time:.4g} s"
     lines.append(cost)
     return "\n".join(lines)
@@ -216,7 +219,10 @@ def cmd_demo(args) -> int:
 def cmd_bench(args) -> int:
     from runners.bench import main as bench_main
 
-    return bench_main(quick=args.quick)
+    sections = args.sections
+    if sections is not None and (not sections or set(sections) - set("abcdef")):
+        raise UsageError(f"option --sections={sections!r} is not allowed: letters from abcdef")
+    return bench_main(quick=args.quick, smoke=args.smoke, sections=sections)
 
 
 def _common_scene_args(p):
@@ -255,7 +261,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_inspect)
     sub.add_parser("demo", help="headless Stokes's cradle: MuJoCo rig beside the theory").set_defaults(func=cmd_demo)
     p = sub.add_parser("bench", help="speed and error benchmarks (prints figures)")
-    p.add_argument("--quick", action="store_true", help="fewer repetitions")
+    p.add_argument("--quick", action="store_true", help="small sizes: under a minute in all")
+    p.add_argument("--smoke", action="store_true", help="tiny sizes: checks that every section runs")
+    p.add_argument("--sections", help="a subset of abcdef: a wet closed form vs ODE, b oblique batch vs ODE, "
+                   "c step cost, d every preset on both engines, e accuracy vs cost, f logging cost")
     p.set_defaults(func=cmd_bench)
     return parser
 

@@ -60,8 +60,6 @@ def omitted_physics(spec: SceneSpec, nums: dict[str, float]) -> list[str]:
             f"fluid inertia off (Stokes flow in the gap): Re = {nums['Re']:.3g} "
             + ("(<< 1)" if ok else "(WARNING: not << 1, lubrication theory is marginal)")
         )
-    if "Ce" in nums and "capillary_bridge" in on:
-        notes.append(f"centrifugal vs capillary: Ce = {nums['Ce']:.3g} (compare with Ce*)")
     if spec.scene == "newtons-cradle":
         notes.append("dry scene: no liquid, only the dry contact law acts")
     return notes
