@@ -141,7 +141,10 @@ def restitution(scene: str, phys, st) -> dict:
                 vin = -(rt.du_in[0] * n0[0] + rt.du_in[1] * n0[1] + rt.du_in[2] * n0[2])
                 nf = rt.n_out
                 vout = -(rt.du_out[0] * nf[0] + rt.du_out[1] * nf[1] + rt.du_out[2] * nf[2])
-                rec["e"] = float(-vout / vin) if vin > 0 else 0.0
+                # a pair's own e only means something when it met at a real speed (touching
+                # targets start at v_in ~ 0 and the ratio is noise): same rule as the theory
+                if vin > 1e-3 * u0:
+                    rec["e"] = float(-vout / vin)
         else:
             rec["e_w"] = float(e_w)
         out[pm.name] = rec
