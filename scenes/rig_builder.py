@@ -65,8 +65,6 @@ from __future__ import annotations
 
 import math
 
-from scipy.optimize import brentq
-from scipy.special import ellipk
 
 from scenes.params import ParameterError
 from scenes.rig import Rig, SphereBody, StringSpec
@@ -74,6 +72,37 @@ from scenes.spec import SceneSpec
 
 G = 9.81  #: gravitational acceleration (m/s^2), the value Rig uses
 PIVOT_HALF_SPACING = 0.165  #: half the 33 cm spacing of a V's two pivots (m), ch. 3.3
+
+
+# scipy.optimize/special would cost ~0.5 s of import on the first run of a process (the
+# engine path needs nothing else from scipy), so the two one-off numerics are done here.
+def _root(f, lo: float, hi: float) -> float:
+    """Root of f on [lo, hi] (f(lo), f(hi) of opposite signs) by bisection to the last
+    representable bit: a one-off solve, exact to round-off."""
+    f_lo = f(lo)
+    for _ in range(2000):
+        mid = 0.5 * (lo + hi)
+        if mid <= lo or mid >= hi:
+            break
+        f_mid = f(mid)
+        if f_mid == 0.0:
+            return mid
+        if (f_mid < 0.0) == (f_lo < 0.0):
+            lo, f_lo = mid, f_mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def ellipk(m: float) -> float:
+    """Complete elliptic integral of the first kind K(m), m = k^2, by the
+    arithmetic-geometric mean: K = pi / (2 AGM(1, sqrt(1 - m)))."""
+    a, b = 1.0, math.sqrt(1.0 - m)
+    for _ in range(60):
+        if abs(a - b) <= 1e-16 * a:
+            break
+        a, b = 0.5 * (a + b), math.sqrt(a * b)
+    return math.pi / (2.0 * a)
 
 
 # ---------------------------------------------------------------- string statics
@@ -93,7 +122,7 @@ def stretched_length(L: float, k: float, n: int, s: float, load: float) -> float
     hi = L + load / (n * k) * (L / math.sqrt(L * L - s * s)) * 2.0 + 1e-12
     while f(hi) < 0.0:
         hi = L + 2.0 * (hi - L)
-    return brentq(f, L, hi, xtol=1e-15, rtol=1e-15, maxiter=200)
+    return _root(f, L, hi)
 
 
 def arm(d: float, s: float) -> float:
@@ -121,7 +150,7 @@ def release_angle(L, k, n, s, M, g, v):
             f"parameter v_imp={v:g} is not allowed: a release from the horizontal reaches only "
             f"{math.sqrt(2 * g * h_b):.3g} m/s on {L:g} m strings (allowed: below that, unit: m/s)"
         )
-    phi = brentq(residual, 0.0, math.pi / 2, xtol=1e-15, rtol=1e-15, maxiter=200)
+    phi = _root(residual, 0.0, math.pi / 2)
     return phi, stretched_length(L, k, n, s, M * g * math.cos(phi)), d_b
 
 
