@@ -124,8 +124,9 @@ def execute(spec, engine: str, settings=None, log=None):
     if engine not in ENGINES:
         raise UsageError(f"unknown engine {engine!r}; known: {', '.join(ENGINES)}")
     from runners.run_loop import run
+    from runners.scene_numbers import attach_numbers
 
-    return run(spec, engine=engine, settings=settings, log=log)
+    return attach_numbers(run(spec, engine=engine, settings=settings, log=log), spec)
 
 
 def summary(result) -> str:

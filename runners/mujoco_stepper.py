@@ -73,11 +73,14 @@ class MujocoStepper:
         self.rig = rig
         self.n_bodies = len(rig.spheres)
         self.xml = mjcf_from_rig(rig, native_contacts=native_contacts)
-        lu, mu = self.units = model_units(rig)
-        self._scaled = (lu, mu) != (1.0, 1.0)
-        self._lu = lu                       # positions, velocities: model -> SI
-        self._fu = 1.0 / (mu * lu)          # forces: SI -> model
-        self._tu = 1.0 / (mu * lu * lu)     # torques: SI -> model
+        lu, mu, tu = self.units = model_units(rig)
+        self._scaled = (lu, mu, tu) != (1.0, 1.0, 1.0)
+        self._lu = lu                       # positions: model -> SI
+        self._tu = tu                       # time: model -> SI
+        self._vu = lu / tu                  # velocities: model -> SI
+        self._wu = 1.0 / tu                 # angular velocities: model -> SI
+        self._fu = tu * tu / (mu * lu)      # forces: SI -> model
+        self._tqu = tu * tu / (mu * lu * lu)  # torques: SI -> model
         self.model = mujoco.MjModel.from_xml_string(self.xml)
         self.data = mujoco.MjData(self.model)
         mujoco.mj_resetDataKeyframe(self.model, self.data, 0)
@@ -94,7 +97,9 @@ class MujocoStepper:
             raise RuntimeError("xfrc_applied is not contiguous: cannot take a flat view")
         self._xf_bodies = xf[6:]  # body 0 is the world
         self._dt = None
-        self._t = float(self.data.time)
+        self._dtm = None
+        self._tm = float(self.data.time)  # model time (model units)
+        self._t = self._tm * tu           # SI time (s): the sum of the SI steps
         self._strings = [(st.sphere, st.pivot[0], st.pivot[1], st.pivot[2], st.length, st.stiffness)
                          for st in rig.strings]  # SI: string_tensions converts qpos first
         self._mj_step = mujoco.mj_step
@@ -110,29 +115,34 @@ class MujocoStepper:
         qp = self._qmv.tolist()
         qv = self._vmv.tolist()
         pos, vel, ang = [], [], []
+        pa, va, wa = pos.append, vel.append, ang.append
+        scaled = self._scaled
+        lu, vu, wu = self._lu, self._vu, self._wu
         for j, k in self._idx:
-            pos.append((qp[j], qp[j + 1], qp[j + 2]))
-            vel.append((qv[k], qv[k + 1], qv[k + 2]))
+            if scaled:
+                pa((qp[j] * lu, qp[j + 1] * lu, qp[j + 2] * lu))
+                va((qv[k] * vu, qv[k + 1] * vu, qv[k + 2] * vu))
+            else:
+                pa((qp[j], qp[j + 1], qp[j + 2]))
+                va((qv[k], qv[k + 1], qv[k + 2]))
             qx, qy, qz = qp[j + 4], qp[j + 5], qp[j + 6]
+            ax, ay, az = qv[k + 3], qv[k + 4], qv[k + 5]
+            if scaled:
+                ax, ay, az = ax * wu, ay * wu, az * wu
             if qx == 0.0 and qy == 0.0 and qz == 0.0:  # not rotated (yet): body = world frame
-                ang.append((qv[k + 3], qv[k + 4], qv[k + 5]))
+                wa((ax, ay, az))
                 continue
             # world omega = R(q) omega_body with q = (w, u), u = (x, y, z):
             # v' = v + 2 w (u x v) + 2 u x (u x v)
             qw = qp[j + 3]
-            ax, ay, az = qv[k + 3], qv[k + 4], qv[k + 5]
             cx = qy * az - qz * ay
             cy = qz * ax - qx * az
             cz = qx * ay - qy * ax
-            ang.append((
+            wa((
                 ax + 2.0 * (qw * cx + qy * cz - qz * cy),
                 ay + 2.0 * (qw * cy + qz * cx - qx * cz),
                 az + 2.0 * (qw * cz + qx * cy - qy * cx),
             ))
-        if self._scaled:
-            lu = self._lu
-            pos = [(p[0] * lu, p[1] * lu, p[2] * lu) for p in pos]
-            vel = [(v[0] * lu, v[1] * lu, v[2] * lu) for v in vel]
         return BodyState(self._t, pos, vel, ang)
 
     def push(self, forces: Sequence, torques: Sequence) -> None:
@@ -141,7 +151,7 @@ class MujocoStepper:
         flat = []
         ext = flat.extend
         if self._scaled:
-            fu, tu = self._fu, self._tu
+            fu, tu = self._fu, self._tqu
             for f, t in zip(forces, torques):
                 ext((f[0] * fu, f[1] * fu, f[2] * fu, t[0] * tu, t[1] * tu, t[2] * tu))
         else:
@@ -150,19 +160,52 @@ class MujocoStepper:
                 ext(t)
         self._xf_bodies[:] = flat
 
+    def push_flat(self, flat: list) -> None:
+        """:meth:`push` from one flat SI list [fx, fy, fz, tx, ty, tz] per body, in body
+        order (the run loop's hot path: one slice assignment, no per-body tuples)."""
+        if self._scaled:
+            fu, tu = self._fu, self._tqu
+            flat = [c * (fu if (k % 6) < 3 else tu) for k, c in enumerate(flat)]
+        self._xf_bodies[:] = flat
+
+    def _set_dt(self, dt: float) -> None:
+        if not dt > 0.0:
+            raise ValueError(f"dt={dt!r} must be positive (s)")
+        self.model.opt.timestep = dt / self._tu if self._scaled else dt
+        self._dt = dt
+        self._dtm = self.model.opt.timestep
+
     def step(self, dt: float) -> None:
         if dt != self._dt:
-            if not dt > 0.0:
-                raise ValueError(f"dt={dt!r} must be positive (s)")
-            self.model.opt.timestep = dt
-            self._dt = dt
-        t_expected = self._t + dt
-        first = self._t == 0.0
+            self._set_dt(dt)
+        tm = self._tm
+        t_expected = tm + self._dtm
         self._mj_step(self.model, self.data)
         t = self.data.time
-        if t != t_expected or (first and self._bad_warning()):
+        if t != t_expected or (tm == 0.0 and self._bad_warning()):
             self._raise_unstable(t_expected, dt)
-        self._t = t
+        self._tm = t
+        self._t = t if not self._scaled else self._t + dt
+
+    def step_many(self, dt: float, n: int) -> None:
+        """``n`` steps of ``dt`` with the pushed forces held (the run loop's free-flight fast
+        path: exactly ``n`` calls of :meth:`step`, without the Python round trip)."""
+        if n <= 0:
+            return
+        if dt != self._dt:
+            self._set_dt(dt)
+        model, data, mj_step = self.model, self.data, self._mj_step
+        scaled = self._scaled
+        dtm = self._dtm
+        for _ in range(n):
+            tm = self._tm
+            t_expected = tm + dtm
+            mj_step(model, data)
+            t = data.time
+            if t != t_expected or (tm == 0.0 and self._bad_warning()):
+                self._raise_unstable(t_expected, dt)
+            self._tm = t
+            self._t = t if not scaled else self._t + dt
 
     def string_tensions(self) -> list[float]:
         """Tension of every string, in ``rig.strings`` order: k max(d - L, 0) with d the
@@ -195,5 +238,6 @@ class MujocoStepper:
         raise EngineUnstable(
             f"MuJoCo went unstable in the step from t={self._t:.9g} s (dt={dt:g} s) of rig "
             f"{self.rig.name!r}: bad {', '.join(which) or 'state'}; MuJoCo reset its state "
-            f"(time {self.data.time:g} s instead of {t_expected:.9g} s). MuJoCo says: {msg}"
+            f"(model time {self.data.time:g} instead of {t_expected:.9g}, time unit {self._tu:g} s). "
+            f"MuJoCo says: {msg}"
         )

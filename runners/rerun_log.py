@@ -196,6 +196,9 @@ class RerunLog(RunLog):
         self._rec = None
         self._closed = False
         self.stats: dict[str, Any] = {"steps": 0, "frames": 0, "events": 0, "chunks": 0}
+        # Rerun's first import costs ~0.4 s; pay it here, before a run starts its clock
+        import rerun  # noqa: F401
+        import rerun.blueprint  # noqa: F401
 
     # ------------------------------------------------------------------ hooks
     def begin(self, spec: Any, engine: str, rig: Any = None) -> None:

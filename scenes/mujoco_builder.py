@@ -21,11 +21,19 @@ Model:
 - zero damping everywhere (joints, tendons, no fluid model: density = viscosity = 0);
 - units: SI, except for tiny spheres.  MuJoCo refuses bodies whose mass or inertia is below
   mjMINVAL = 1e-15 (the glass beads of Fig. 6.3, R = 100 um, have I = 4.2e-17 kg m^2), so
-  :func:`model_units` picks a length unit l_u and mass unit m_u (powers of ten, time stays
-  in s) that bring R and M to order one; the model then holds x/l_u, M/m_u, I/(m_u l_u^2),
-  g/l_u, k/m_u, and the stepper converts forces F/(m_u l_u), torques T/(m_u l_u^2),
-  positions and velocities back and forth.  The units are stated in a comment at the top
-  of the MJCF;
+  :func:`model_units` picks a length unit l_u and mass unit m_u (powers of ten) that bring R
+  and M to order one, *and* a time unit t_u = l_u / (1 m/s), so that the velocity unit stays
+  1 m/s.  The time unit matters because MuJoCo flags any |qpos|, |qvel| or |qacc| above
+  mjMAXVAL = 1e10 (``mju_isBad``, mujoco.h; ``mjWARN_BADQACC``) as unstable and resets the
+  data: with time in s, a length unit of 1e-4 m turns the ~1e7 m/s^2 of a St_n ~ 0.1 bead
+  impact into 1e11 model units, and the tangential lubrication's ~1e10 rad/s^2 spin-up is
+  over the limit in any length unit.  With t_u = l_u the model accelerations are
+  a l_u (linear, 1e7 m/s^2 -> 1e3) and alpha l_u^2 (angular, 1e10 rad/s^2 -> 1), velocities
+  are the SI numbers and spins omega l_u.  The model then holds x/l_u, v t_u/l_u,
+  omega t_u, M/m_u, I/(m_u l_u^2), g t_u^2/l_u, k t_u^2/m_u and the timestep dt/t_u; the
+  stepper converts forces F t_u^2/(m_u l_u), torques T t_u^2/(m_u l_u^2), and positions,
+  velocities, spins, time and steps back and forth (the run loop sees SI only).  The units
+  are stated in a comment at the top of the MJCF;
 - keyframe ``start`` holds the rig's initial positions and velocities (free-joint angular
   velocities are body-frame in qvel; the initial orientation is the identity, so they equal
   the world-frame ones here).
@@ -49,28 +57,31 @@ def _v(v) -> str:
     return " ".join(_f(c) for c in v)
 
 
-def model_units(rig: Rig) -> tuple[float, float]:
-    """(length unit, mass unit) of the MuJoCo model, in m and kg: (1, 1) unless the smallest
-    sphere's inertia is below 1e-9 kg m^2 (far above mjMINVAL = 1e-15), then the powers of
-    ten just below the smallest radius and mass."""
+def model_units(rig: Rig) -> tuple[float, float, float]:
+    """(length unit, mass unit, time unit) of the MuJoCo model, in m, kg and s: (1, 1, 1)
+    unless the smallest sphere's inertia is below 1e-9 kg m^2 (far above mjMINVAL = 1e-15),
+    then the powers of ten just below the smallest radius and mass, and the time unit that
+    keeps the velocity unit at 1 m/s (t_u = l_u / (1 m/s); module docstring)."""
     small = min(rig.spheres, key=lambda s: s.inertia)
     if small.inertia >= 1e-9:
-        return 1.0, 1.0
+        return 1.0, 1.0, 1.0
     R = min(s.radius for s in rig.spheres)
     M = min(s.mass for s in rig.spheres)
-    return 10.0 ** math.floor(math.log10(R)), 10.0 ** math.floor(math.log10(M))
+    lu = 10.0 ** math.floor(math.log10(R))
+    return lu, 10.0 ** math.floor(math.log10(M)), lu
 
 
 def mjcf_from_rig(rig: Rig, native_contacts: bool = False, timestep: float = DEFAULT_TIMESTEP) -> str:
     """MJCF text for ``rig`` (see the module docstring), in the units of :func:`model_units`."""
-    lu, mu = model_units(rig)
-    if (lu, mu) != (1.0, 1.0):
-        rig = _scaled(rig, lu, mu)
+    lu, mu, tu = model_units(rig)
+    if (lu, mu, tu) != (1.0, 1.0, 1.0):
+        rig = _scaled(rig, lu, mu, tu)
+        timestep = timestep / tu
     con = 'contype="1" conaffinity="1"' if native_contacts else 'contype="0" conaffinity="0"'
     R_max = max(s.radius for s in rig.spheres)
     out = [
         f'<mujoco model="{escape(rig.name)}">',
-        f'  <!-- units: length {lu!r} m, mass {mu!r} kg, time 1 s (stokes-cradle scenes.mujoco_builder) -->',
+        f'  <!-- units: length {lu!r} m, mass {mu!r} kg, time {tu!r} s (stokes-cradle scenes.mujoco_builder) -->',
         '  <compiler angle="radian" autolimits="true" inertiafromgeom="false"/>',
         f'  <option timestep="{_f(timestep)}" integrator="Euler" gravity="{_v(rig.gravity)}" '
         'density="0" viscosity="0"/>',
@@ -120,12 +131,16 @@ def mjcf_from_rig(rig: Rig, native_contacts: bool = False, timestep: float = DEF
     return "\n".join(out) + "\n"
 
 
-def _scaled(rig: Rig, lu: float, mu: float) -> Rig:
-    """The rig expressed in model units (length lu m, mass mu kg, time s)."""
+def _scaled(rig: Rig, lu: float, mu: float, tu: float = 1.0) -> Rig:
+    """The rig expressed in model units (length lu m, mass mu kg, time tu s)."""
     def L(v):
         return tuple(c / lu for c in v)
 
-    spheres = tuple(SphereBody(s.name, s.radius / lu, s.mass / mu, L(s.position), L(s.velocity), s.angular_velocity)
+    vu = lu / tu  # velocity unit (m/s)
+    spheres = tuple(SphereBody(s.name, s.radius / lu, s.mass / mu, L(s.position), tuple(c / vu for c in s.velocity),
+                               tuple(c * tu for c in s.angular_velocity))
                     for s in rig.spheres)
-    strings = tuple(StringSpec(st.name, st.sphere, L(st.pivot), st.length / lu, st.stiffness / mu) for st in rig.strings)
-    return replace(rig, spheres=spheres, strings=strings, gravity=L(rig.gravity), meta={})
+    strings = tuple(StringSpec(st.name, st.sphere, L(st.pivot), st.length / lu, st.stiffness * tu * tu / mu)
+                    for st in rig.strings)
+    gravity = tuple(c * tu * tu / lu for c in rig.gravity)
+    return replace(rig, spheres=spheres, strings=strings, gravity=gravity, meta={})
