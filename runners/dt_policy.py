@@ -50,7 +50,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-from runners.pair_forces import PairPhysics, _film_integral, rebound_gap
+from runners.pair_forces import PairPhysics, _film_integral, rebound_gap_of
 from scenes.params import ParameterError
 
 #: a pair within this fraction of its interaction range counts as in it (landing round-off)
@@ -185,8 +185,12 @@ class DtPolicy:
             kind = pm.kind
             if kind == "wet":
                 xr = pm.x_range
-                if v > 0.0:
-                    x_reb = rebound_gap(pm, v)[0]  # with the post-impulse speed
+                if v > 0.0 and x > xr * (1.0 + ENGAGE_TOL):
+                    # outside the range: land on the film (or bridge) boundary (the rules
+                    # below would give way to this anyway)
+                    d = (x - xr) / v
+                elif v > 0.0:
+                    x_reb = rebound_gap_of(pm, rt, v)[0]  # with the post-impulse speed
                     rem = x - x_reb
                     window = s.rebound_window * x_reb
                     # driven pairs (a neighbour pushing, strings): the measured closing
@@ -204,9 +208,6 @@ class DtPolicy:
                             delta = 0.5 * (x + rem)
                         w_end = v - pm.K * _film_integral(x - delta, x, pm.x_max)
                         d = _cover(delta, w_end, g) if w_end > 0.0 else _cover(f * window, v, g)
-                    if x > xr * (1.0 + ENGAGE_TOL):
-                        # land on the film (or bridge) boundary; once there, step in
-                        d = (x - xr) / v
                 elif x < xr and v < 0.0:
                     d = -f * x / v
                 else:

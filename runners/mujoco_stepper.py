@@ -62,6 +62,17 @@ if mujoco.get_mju_user_warning() is None:
 _BAD = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQACC)
 
 
+def _rotate(qw, qx, qy, qz, ax, ay, az):
+    """World-frame omega = R(q) omega_body, q = (w, u), u = (x, y, z):
+    v' = v + 2 w (u x v) + 2 u x (u x v)."""
+    cx = qy * az - qz * ay
+    cy = qz * ax - qx * az
+    cz = qx * ay - qy * ax
+    return (ax + 2.0 * (qw * cx + qy * cz - qz * cy),
+            ay + 2.0 * (qw * cy + qz * cx - qx * cz),
+            az + 2.0 * (qw * cz + qx * cy - qy * cx))
+
+
 class MujocoStepper:
     """Stepper for a :class:`~scenes.rig.Rig` in MuJoCo (see the module docstring).
 
@@ -81,6 +92,7 @@ class MujocoStepper:
         self._wu = 1.0 / tu                 # angular velocities: model -> SI
         self._fu = tu * tu / (mu * lu)      # forces: SI -> model
         self._tqu = tu * tu / (mu * lu * lu)  # torques: SI -> model
+        self._flat_units = (self._fu,) * 3 + (self._tqu,) * 3
         self.model = mujoco.MjModel.from_xml_string(self.xml)
         self.data = mujoco.MjData(self.model)
         mujoco.mj_resetDataKeyframe(self.model, self.data, 0)
@@ -96,6 +108,7 @@ class MujocoStepper:
         if not np.shares_memory(xf, self.data.xfrc_applied):  # reshape must not copy
             raise RuntimeError("xfrc_applied is not contiguous: cannot take a flat view")
         self._xf_bodies = xf[6:]  # body 0 is the world
+        self._flat_units = self._flat_units * self.n_bodies
         self._dt = None
         self._dtm = None
         self._tm = float(self.data.time)  # model time (model units)
@@ -103,6 +116,7 @@ class MujocoStepper:
         self._strings = [(st.sphere, st.pivot[0], st.pivot[1], st.pivot[2], st.length, st.stiffness)
                          for st in rig.strings]  # SI: string_tensions converts qpos first
         self._mj_step = mujoco.mj_step
+        self._opt = self.model.opt  # one wrapper: model.opt builds a new one on every access (~1 us)
         self._closed = False
 
     # ---- Stepper face
@@ -114,35 +128,43 @@ class MujocoStepper:
     def state(self) -> BodyState:
         qp = self._qmv.tolist()
         qv = self._vmv.tolist()
-        pos, vel, ang = [], [], []
-        pa, va, wa = pos.append, vel.append, ang.append
-        scaled = self._scaled
-        lu, vu, wu = self._lu, self._vu, self._wu
+        if self._scaled:
+            return self._state_scaled(qp, qv)
+        pos = []
+        vel = []
+        ang = []
         for j, k in self._idx:
-            if scaled:
-                pa((qp[j] * lu, qp[j + 1] * lu, qp[j + 2] * lu))
-                va((qv[k] * vu, qv[k + 1] * vu, qv[k + 2] * vu))
-            else:
-                pa((qp[j], qp[j + 1], qp[j + 2]))
-                va((qv[k], qv[k + 1], qv[k + 2]))
+            pos.append((qp[j], qp[j + 1], qp[j + 2]))
+            vel.append((qv[k], qv[k + 1], qv[k + 2]))
             qx, qy, qz = qp[j + 4], qp[j + 5], qp[j + 6]
             ax, ay, az = qv[k + 3], qv[k + 4], qv[k + 5]
-            if scaled:
-                ax, ay, az = ax * wu, ay * wu, az * wu
             if qx == 0.0 and qy == 0.0 and qz == 0.0:  # not rotated (yet): body = world frame
-                wa((ax, ay, az))
+                ang.append((ax, ay, az))
                 continue
-            # world omega = R(q) omega_body with q = (w, u), u = (x, y, z):
-            # v' = v + 2 w (u x v) + 2 u x (u x v)
+            # world omega = R(q) omega_body (_rotate, inlined: the per-step path)
             qw = qp[j + 3]
             cx = qy * az - qz * ay
             cy = qz * ax - qx * az
             cz = qx * ay - qy * ax
-            wa((
-                ax + 2.0 * (qw * cx + qy * cz - qz * cy),
-                ay + 2.0 * (qw * cy + qz * cx - qx * cz),
-                az + 2.0 * (qw * cz + qx * cy - qy * cx),
-            ))
+            ang.append((ax + 2.0 * (qw * cx + qy * cz - qz * cy),
+                        ay + 2.0 * (qw * cy + qz * cx - qx * cz),
+                        az + 2.0 * (qw * cz + qx * cy - qy * cx)))
+        return BodyState(self._t, pos, vel, ang)
+
+    def _state_scaled(self, qp, qv) -> BodyState:
+        lu, vu, wu = self._lu, self._vu, self._wu
+        pos = []
+        vel = []
+        ang = []
+        for j, k in self._idx:
+            pos.append((qp[j] * lu, qp[j + 1] * lu, qp[j + 2] * lu))
+            vel.append((qv[k] * vu, qv[k + 1] * vu, qv[k + 2] * vu))
+            ax, ay, az = qv[k + 3] * wu, qv[k + 4] * wu, qv[k + 5] * wu
+            qx, qy, qz = qp[j + 4], qp[j + 5], qp[j + 6]
+            if qx == 0.0 and qy == 0.0 and qz == 0.0:
+                ang.append((ax, ay, az))
+            else:
+                ang.append(_rotate(qp[j + 3], qx, qy, qz, ax, ay, az))
         return BodyState(self._t, pos, vel, ang)
 
     def push(self, forces: Sequence, torques: Sequence) -> None:
@@ -164,16 +186,16 @@ class MujocoStepper:
         """:meth:`push` from one flat SI list [fx, fy, fz, tx, ty, tz] per body, in body
         order (the run loop's hot path: one slice assignment, no per-body tuples)."""
         if self._scaled:
-            fu, tu = self._fu, self._tqu
-            flat = [c * (fu if (k % 6) < 3 else tu) for k, c in enumerate(flat)]
+            flat = [c * u for c, u in zip(flat, self._flat_units)]
         self._xf_bodies[:] = flat
 
     def _set_dt(self, dt: float) -> None:
         if not dt > 0.0:
             raise ValueError(f"dt={dt!r} must be positive (s)")
-        self.model.opt.timestep = dt / self._tu if self._scaled else dt
+        opt = self._opt
+        opt.timestep = dt / self._tu if self._scaled else dt
         self._dt = dt
-        self._dtm = self.model.opt.timestep
+        self._dtm = opt.timestep
 
     def step(self, dt: float) -> None:
         if dt != self._dt:
@@ -222,7 +244,7 @@ class MujocoStepper:
 
     def close(self) -> None:
         self._closed = True
-        self._qpos = self._qvel = self._xf_bodies = self._qmv = self._vmv = None
+        self._qpos = self._qvel = self._xf_bodies = self._qmv = self._vmv = self._opt = None
         self.data = None
         self.model = None
 

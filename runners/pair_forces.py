@@ -103,31 +103,50 @@ def lub_step_resistance(pm: PairModel, x: float, v: float, dt: float) -> float:
     exactly that w (and stays stable at any dt: 0 < w/v <= 1).  With other forces
     present this is an operator split, accurate to the step.
     """
-    X = pm.x_max
+    return _lub_step_resistance(_PI6 * pm.mu * pm.a * pm.a, pm.m, pm.K, pm.x_max, x, v, dt)
+
+
+def _lub_step_resistance(c6: float, m: float, K: float, X: float, x: float, v: float, dt: float) -> float:
+    """:func:`lub_step_resistance` with the pair's constants passed in (c6 = 6 pi mu a^2,
+    m, K, X = x_max) and :func:`lub_resistance` / :func:`_film_integral` inlined with the
+    same arithmetic (the per-step path; identical results)."""
+    log = math.log
     av = v if v > 0.0 else -v
     if av * dt <= 1e-14 * x or x >= X and v <= 0.0:
-        return lub_resistance(pm.mu, pm.a, x, X) if x < X else 0.0
-    K = pm.K
-    approach = v > 0.0
-    if approach:
+        if x < X:
+            f = 1.0 - x / X
+            return c6 / x * f * f
+        return 0.0
+    if v > 0.0:  # approach
         if x - av * dt >= X:
             return 0.0
         # h(s) = s - av + K I(x - s dt, x), convex increasing: Newton from the right
         lo, hi = 0.0, av
         # start from the midpoint estimate w = v/(1 + k(x_mid) dt): Newton then needs 1-2 steps
-        k0 = lub_resistance(pm.mu, pm.a, x, X) / pm.m if x < X else 0.0
+        if x < X:
+            f = 1.0 - x / X
+            k0 = c6 / x * f * f / m
+        else:
+            k0 = 0.0
         xm = x - 0.5 * av * dt / (1.0 + k0 * dt)
-        km = lub_resistance(pm.mu, pm.a, xm, X) / pm.m if 0.0 < xm < X else k0
+        if 0.0 < xm < X:
+            f = 1.0 - xm / X
+            km = c6 / xm * f * f / m
+        else:
+            km = k0
         s_ = av / (1.0 + km * dt)
         if s_ * dt < 1e-3 * x:  # midpoint estimate already exact to O((dx/x)^2) < 1e-6
-            return pm.m * math.log1p(km * dt) / dt
+            return m * math.log1p(km * dt) / dt
+        x2 = x if x <= X else X  # the film part of [x1, x]
+        X2 = 2.0 * X * X
         for _ in range(60):
             x1 = x - s_ * dt
             if x1 <= 0.0:
                 hi = s_
                 s_ = 0.5 * (lo + hi)
                 continue
-            h = s_ - av + K * _film_integral(x1, x, X)
+            I = log(x2 / x1) - 2.0 * (x2 - x1) / X + (x2 * x2 - x1 * x1) / X2 if x1 < x2 else 0.0
+            h = s_ - av + K * I
             if h > 0.0:
                 hi = s_
             else:
@@ -144,15 +163,23 @@ def lub_step_resistance(pm: PairModel, x: float, v: float, dt: float) -> float:
     else:
         # h(s) = s - av + K I(x, x + s dt), concave increasing: Newton from the left
         lo, hi = 0.0, av
-        k0 = lub_resistance(pm.mu, pm.a, x, X) / pm.m
+        f = 1.0 - x / X  # x < X here
+        k0 = c6 / x * f * f / m
         xm = x + 0.5 * av * dt / (1.0 + k0 * dt)
-        km = lub_resistance(pm.mu, pm.a, xm, X) / pm.m if xm < X else 0.0
+        if xm < X:
+            f = 1.0 - xm / X
+            km = c6 / xm * f * f / m
+        else:
+            km = 0.0
         s_ = av / (1.0 + km * dt)
         if s_ * dt < 1e-3 * x:
-            return pm.m * math.log1p(km * dt) / dt
+            return m * math.log1p(km * dt) / dt
+        X2 = 2.0 * X * X
         for _ in range(60):
             x2 = x + s_ * dt
-            h = s_ - av + K * _film_integral(x, x2, X)
+            xe = x2 if x2 <= X else X
+            I = log(xe / x) - 2.0 * (xe - x) / X + (xe * xe - x * x) / X2 if x < xe else 0.0
+            h = s_ - av + K * I
             if h > 0.0:
                 hi = s_
             else:
@@ -169,8 +196,8 @@ def lub_step_resistance(pm: PairModel, x: float, v: float, dt: float) -> float:
     if s_ >= av:
         return 0.0
     if s_ <= 1e-300:
-        return pm.m * 745.0 / dt  # total arrest within the step (exp(-745) = 0)
-    return pm.m * math.log(av / s_) / dt
+        return m * 745.0 / dt  # total arrest within the step (exp(-745) = 0)
+    return m * math.log(av / s_) / dt
 
 
 def lub_forced_end_speed(pm: PairModel, x: float, v: float, dt: float, a: float) -> float:
@@ -182,29 +209,39 @@ def lub_forced_end_speed(pm: PairModel, x: float, v: float, dt: float, a: float)
     creeping approach (c dt/m >> 1) it gives the creep speed F_c/c(x), where an explicit
     force added to an exponential decay would creep at ~a dt.
     """
-    X = pm.x_max
-    K = pm.K
+    return _lub_forced_end_speed(pm.K, pm.x_max, x, v, dt, a)
+
+
+def _lub_forced_end_speed(K: float, X: float, x: float, v: float, dt: float, a: float) -> float:
+    """:func:`lub_forced_end_speed` with the pair's K and X = x_max passed in and the signed
+    film integral inlined with the same arithmetic (the per-step path; identical results)."""
+    log = math.log
     target = v + a * dt
-
-    def phi(w):
-        x2 = x - w * dt
-        if w > 0.0:
-            return _film_integral(x2, x, X) if x2 > 0.0 else math.inf
-        if w < 0.0:
-            return -_film_integral(x, x2, X)
-        return 0.0
-
+    X2 = 2.0 * X * X
+    xc = x if x <= X else X  # the film end of [x - w dt, x] when the gap closes
     lo, hi = (0.0, target) if target > 0.0 else (target, 0.0)
     if lo == hi:
         return 0.0
     w = 0.5 * (lo + hi)
+    tol = 1e-13 * (abs(target) + 1e-300)
     for _ in range(200):
-        h = w - target + K * phi(w)
+        x2 = x - w * dt
+        # phi(w) = I_signed(x -> x2): +I(x2, x) closing, -I(x, x2) opening
+        if w > 0.0:
+            if x2 > 0.0:
+                phi = log(xc / x2) - 2.0 * (xc - x2) / X + (xc * xc - x2 * x2) / X2 if x2 < xc else 0.0
+            else:
+                phi = math.inf
+        elif w < 0.0:
+            xe = x2 if x2 <= X else X
+            phi = -(log(xe / x) - 2.0 * (xe - x) / X + (xe * xe - x * x) / X2 if x < xe else 0.0)
+        else:
+            phi = 0.0
+        h = w - target + K * phi
         if h > 0.0:
             hi = w
         else:
             lo = w
-        x2 = x - w * dt
         if 0.0 < x2 < X:
             f = 1.0 - x2 / X
             dh = 1.0 + K * dt * f * f / x2
@@ -213,7 +250,7 @@ def lub_forced_end_speed(pm: PairModel, x: float, v: float, dt: float, a: float)
             w_new = 0.5 * (lo + hi)
         if not (lo < w_new < hi):
             w_new = 0.5 * (lo + hi)
-        if abs(w_new - w) <= 1e-13 * (abs(target) + 1e-300):
+        if abs(w_new - w) <= tol:
             return w_new
         w = w_new
     return w
@@ -239,6 +276,16 @@ def rebound_gap(pm: PairModel, v_n: float) -> tuple[float, str]:
         if x_r > best:
             best, crit = x_r, "elastohydrodynamic"
     return best, crit
+
+
+def rebound_gap_of(pm: PairModel, rt: "PairRuntime", v_n: float) -> tuple[float, str]:
+    """:func:`rebound_gap` (pure), remembered per pair for the last speed: the film states
+    and the dt policy ask for it with the same v_n in the same step."""
+    if v_n == rt.rg_v:
+        return rt.rg
+    rt.rg = out = rebound_gap(pm, v_n)
+    rt.rg_v = v_n
+    return out
 
 
 def bridge_force(pm: PairModel, x: float) -> float:
@@ -273,7 +320,7 @@ class PairRuntime:
     __slots__ = ("film", "engaged", "stuck", "bounced", "n_rebounds", "v_in", "t_in", "n_in", "du_in",
                  "n_out", "du_out", "t_out", "x_reb", "criterion", "dry_state", "dry_pending",
                  "beta", "n_prev", "omega0", "omega", "contact", "x", "v_n", "F_n", "F_t", "F_c",
-                 "p0", "x_min", "v_reb", "g", "v_prev", "Fn_prev", "x_prev", "jump")
+                 "p0", "x_min", "v_reb", "g", "v_prev", "Fn_prev", "x_prev", "jump", "rg_v", "rg")
 
     def __init__(self, dry_state=()):
         self.film = APPROACH
@@ -310,6 +357,8 @@ class PairRuntime:
         self.Fn_prev = 0.0
         self.x_prev = math.inf
         self.jump = None  # (x before, x after, x_reb) of a step that jumped past the rebound gap
+        self.rg_v = None  # rebound_gap(pm, rg_v) = rg, the last one computed (see rebound_gap_of)
+        self.rg = None
 
 
 class PairPhysics:
@@ -342,15 +391,48 @@ class PairPhysics:
         self._coupled = any(
             len({p.i, p.j} & {q.i, q.j}) > 0 for k, p in enumerate(self.models) for q in self.models[k + 1:]
         )
+        # per-step constants (the hot path reads these tuples instead of model attributes)
+        self._kin_pairs = tuple((pm.i, pm.j, pm.Ri, pm.Rj, pm.tangential) for pm in self.models)
+        self._dry = tuple(rt for rt, law in zip(self.rt, self._laws) if law is not None)
+        # forces_flat: (k, pm, rt, lubricated, c6, m, K, x_max) per pair
+        self._lub_pairs = tuple((k, pm, rt, _PI6 * pm.mu * pm.a * pm.a, pm.m, pm.K, pm.x_max)
+                                for k, (pm, rt) in enumerate(zip(self.models, self.rt))
+                                if pm.kind == "wet" and pm.lubrication)
+        self._bridged = any(pm.bridge for pm in self.models)
+        self._tangential = tuple((k, rt) for k, (pm, rt) in enumerate(zip(self.models, self.rt)) if pm.tangential)
+        self._pair_consts = tuple((k, pm, rt, law, 6 * pm.i, 6 * pm.j, pm.bridge, pm.tangential, pm.x_max)
+                                  for k, (pm, rt, law) in enumerate(zip(self.models, self.rt, self._laws)))
+        self._coupled_info: dict = {}
+        #: set by transitions when a step jumped past a rebound gap (the loop then names the pair)
+        self.jumped = False
 
     # ---------------------------------------------------------- kinematics
     def kinematics(self, st) -> list:
-        """[(x, n, v_n, u_t)] per pair from a BodyState."""
+        """[(x, n, v_n, u_t)] per pair from a BodyState (:func:`forces.geometry.pair_kinematics`,
+        inlined with the same arithmetic, so the values are identical).  ``u_t`` is computed
+        only for pairs with tangential lubrication (the only ones that use it), else None."""
         P, U, W = st.positions, st.velocities, st.angular_velocities
         out = []
-        for pm in self.models:
-            i, j = pm.i, pm.j
-            out.append(pair_kinematics(P[i], P[j], U[i], U[j], W[i], W[j], pm.Ri, pm.Rj))
+        app = out.append
+        sqrt = math.sqrt
+        for i, j, Ri, Rj, tang in self._kin_pairs:
+            ri, rj, ui, uj = P[i], P[j], U[i], U[j]
+            dx, dy, dz = rj[0] - ri[0], rj[1] - ri[1], rj[2] - ri[2]
+            dist = sqrt(dx * dx + dy * dy + dz * dz)
+            nx, ny, nz = dx / dist, dy / dist, dz / dist
+            v_n = -((uj[0] - ui[0]) * nx + (uj[1] - ui[1]) * ny + (uj[2] - ui[2]) * nz)
+            if tang:
+                wi, wj = W[i], W[j]
+                ci0, ci1, ci2 = Ri * nx, Ri * ny, Ri * nz
+                cj0, cj1, cj2 = -Rj * nx, -Rj * ny, -Rj * nz
+                gx = (uj[0] + wj[1] * cj2 - wj[2] * cj1) - (ui[0] + wi[1] * ci2 - wi[2] * ci1)
+                gy = (uj[1] + wj[2] * cj0 - wj[0] * cj2) - (ui[1] + wi[2] * ci0 - wi[0] * ci2)
+                gz = (uj[2] + wj[0] * cj1 - wj[1] * cj0) - (ui[2] + wi[0] * ci1 - wi[1] * ci0)
+                gn = gx * nx + gy * ny + gz * nz
+                u_t = (gx - gn * nx, gy - gn * ny, gz - gn * nz)
+            else:
+                u_t = None
+            app((dist - Ri - Rj, (nx, ny, nz), v_n, u_t))
         return out
 
     # ---------------------------------------------------------- film states
@@ -364,9 +446,14 @@ class PairPhysics:
         impulses = [0.0] * len(self.models)
         U = st.velocities
         va = self.v_arrest
+        inject = self.inject
+        dt_prev = self._dt_prev
+        sqrt = math.sqrt
         for k, (pm, rt, kn) in enumerate(zip(self.models, self.rt, kin)):
             x, n, v, u_t = kn
-            if pm.tangential and rt.engaged and rt.n_prev is not None:
+            tang = pm.tangential
+            engaged = rt.engaged
+            if tang and engaged and rt.n_prev is not None:
                 # spinning pair: the engine's velocities belong to the step just taken
                 # (semi-implicit Euler), i.e. to mid-step, where the line of centres was
                 # n_mid; projected on the end-of-step n they carry a spurious outward
@@ -374,30 +461,35 @@ class PairPhysics:
                 # decisions use the mid-step normal
                 p_ = rt.n_prev
                 mx, my, mz = p_[0] + n[0], p_[1] + n[1], p_[2] + n[2]
-                mn = math.sqrt(mx * mx + my * my + mz * mz)
+                mn = sqrt(mx * mx + my * my + mz * mz)
                 ui, uj = U[pm.i], U[pm.j]
                 v = -((uj[0] - ui[0]) * mx + (uj[1] - ui[1]) * my + (uj[2] - ui[2]) * mz) / mn
             rt.x_prev = rt.x
-            rt.x, rt.v_n = x, v
+            rt.x = x
+            rt.v_n = v
             # dv_n/dt = -F_injected/m + g: g is what the bodies and strings do (centrifugal,
             # string pull, PHYSICS.md 5), measured from the last step (F_n excludes the bridge)
-            if rt.v_prev is not None and self._dt_prev > 0.0:
-                rt.g = (v - rt.v_prev) / self._dt_prev + rt.Fn_prev / pm.m
+            v_prev = rt.v_prev
+            if v_prev is not None and dt_prev > 0.0:
+                rt.g = (v - v_prev) / dt_prev + rt.Fn_prev / pm.m
             rt.v_prev = v
             if x < rt.x_min:
                 rt.x_min = x
-            if pm.tangential and rt.engaged:
+            if tang and engaged:
                 self._track_rotation(pm, rt, kn, st)
-            if not self.inject:
+            if not inject:
                 self._observe(pm, rt, k, x, n, v, U, events, t)
                 continue
-            if pm.kind == "wet":
+            kind = pm.kind
+            if kind == "wet":
+                if not engaged and not (x <= pm.x_range * (1.0 + 1e-5) and v > va):
+                    continue  # outside the film, not yet engaged: nothing happens (_wet)
                 self._wet(pm, rt, k, x, n, v, U, events, impulses, t, st)
-            elif pm.kind == "dry":
+            elif kind == "dry":
                 if x < 0.0:
                     if not rt.contact:
                         rt.contact = True
-                        if not rt.engaged:
+                        if not engaged:
                             self._engage(rt, t, n, v, U, pm)
                         rt.film = REBOUND
                         events.append((pm.name, "contact", f"v_n={v:.6g} m/s"))
@@ -408,7 +500,7 @@ class PairPhysics:
                     events.append((pm.name, "separated", f"v_n={v:.6g} m/s"))
             else:  # hard: binary collision at touch (eqs 2.2-2.4)
                 if x <= 0.0 and v > 0.0:
-                    if not rt.engaged:
+                    if not engaged:
                         self._engage(rt, t, n, v, U, pm)
                     impulses[k] = pm.m * (1.0 + pm.e_dry) * v
                     rt.film = SEPARATED
@@ -418,7 +510,7 @@ class PairPhysics:
                     events.append((pm.name, "rebound", f"hard-sphere collision, v_n={v:.6g} m/s"))
                 if rt.film is SEPARATED and x > 0.0 and v > va:
                     rt.film = APPROACH
-        if self.inject and any(impulses):
+        if inject and any(impulses):
             self._chain(t, kin, U, events, impulses)
         return events, impulses
 
@@ -462,7 +554,7 @@ class PairPhysics:
                         continue
                     if not rt.engaged and not x < pm.x_range:
                         continue
-                    x_reb, crit = rebound_gap(pm, v)
+                    x_reb, crit = rebound_gap_of(pm, rt, v)
                     if x > x_reb:
                         continue
                     if not rt.engaged:
@@ -545,7 +637,7 @@ class PairPhysics:
         if film is not APPROACH and v > 0.0 and x < pm.x_f:
             # a stuck, rebounding or separated pair closing again: the rebound criteria
             # hold in every state (asperities touch however slowly the gap closes)
-            x_reb, crit = rebound_gap(pm, v)
+            x_reb, crit = rebound_gap_of(pm, rt, v)
             if x <= x_reb:
                 rt.x_reb, rt.criterion = x_reb, crit
                 impulses[k] = pm.m * (1.0 + pm.e_dry) * v
@@ -558,7 +650,7 @@ class PairPhysics:
                 return
         if film is APPROACH:
             if v > 0.0:
-                x_reb, crit = rebound_gap(pm, v)
+                x_reb, crit = rebound_gap_of(pm, rt, v)
                 rt.x_reb, rt.criterion = x_reb, crit
             else:
                 x_reb = 0.0
@@ -566,6 +658,7 @@ class PairPhysics:
             if new is REBOUND:
                 if rt.x_prev > x_reb and x < (1.0 - self.rebound_tolerance) * x_reb:
                     rt.jump = (rt.x_prev, x, x_reb)
+                    self.jumped = True
                 J = pm.m * (1.0 + pm.e_dry) * v
                 impulses[k] = J
                 rt.film = REBOUND
@@ -617,28 +710,37 @@ class PairPhysics:
 
     # ---------------------------------------------------------- forces
     def forces(self, st, kin: list, dt: float, impulses: list) -> tuple[list, list]:
-        """Forces and torques (N, N m) on every sphere for the step of length dt."""
+        """Forces and torques (N, N m) on every sphere for the step of length dt, as lists
+        of 3-tuples (:meth:`forces_flat` regrouped)."""
+        f = self.forces_flat(st, kin, dt, impulses)
+        forces = [(f[6 * b], f[6 * b + 1], f[6 * b + 2]) for b in range(self.n)]
+        torques = [(f[6 * b + 3], f[6 * b + 4], f[6 * b + 5]) for b in range(self.n)]
+        return forces, torques
+
+    def forces_flat(self, st, kin: list, dt: float, impulses: list, any_impulse: bool | None = None) -> list:
+        """Forces and torques on every sphere for the step of length dt, as one flat list
+        [fx, fy, fz, tx, ty, tz] per body in body order (N, N m): what
+        :meth:`runners.stepper.Stepper.push_flat` takes.  ``any_impulse``: ``any(impulses)``
+        if the caller knows it."""
         n_b = self.n
-        fx = [0.0] * n_b
-        fy = [0.0] * n_b
-        fz = [0.0] * n_b
-        tx = [0.0] * n_b
-        ty = [0.0] * n_b
-        tz = [0.0] * n_b
+        out = [0.0] * (6 * n_b)
         if not self.inject:
-            zero = [(0.0, 0.0, 0.0)] * n_b
-            return zero, zero
+            return out
         models, rts = self.models, self.rt
         self._dt_prev = dt
         inv_dt = 1.0 / dt
+        if any_impulse is None:
+            any_impulse = any(impulses)
         # normal impulses per pair (rebound + lubrication), then explicit normal forces
         J = list(impulses)
         # approach speeds (spinning pairs: at the mid-step normal, see transitions; the
         # stiff lubrication would otherwise "correct" the projection artefact into a real
         # inward drift of omega^2 d dt/2)
-        vstar = [rt.v_n if pm.tangential and rt.n_prev is not None else kn[2]
-                 for pm, rt, kn in zip(models, rts, kin)]
-        if any(impulses):
+        vstar = [kn[2] for kn in kin]
+        for k, rt in self._tangential:
+            if rt.n_prev is not None:
+                vstar[k] = rt.v_n
+        if any_impulse:
             # velocity change of each body from the rebound impulses, then v_n* of all pairs
             du = [[0.0, 0.0, 0.0] for _ in range(n_b)]
             for k, pm in enumerate(models):
@@ -653,20 +755,23 @@ class PairPhysics:
                 di, dj = du[pm.i], du[pm.j]
                 vstar[k] -= (dj[0] - di[0]) * n[0] + (dj[1] - di[1]) * n[1] + (dj[2] - di[2]) * n[2]
         # lubrication: the step-averaged resistance over the gap this step traverses
-        act = []
-        for k, pm in enumerate(models):
-            rt = rts[k]
+        for rt in rts:
             rt.F_n = rt.F_t = rt.F_c = 0.0
-            if pm.kind != "wet" or not pm.lubrication:
-                continue
-            c = lub_step_resistance(pm, kin[k][0], vstar[k], dt)
+        act = []
+        for k, pm, rt, c6, m, K, X in self._lub_pairs:
+            x, v = kin[k][0], vstar[k]
+            if x >= X and (v <= 0.0 or x - v * dt >= X):
+                continue  # outside the film for the whole step (lub_step_resistance gives 0)
+            c = _lub_step_resistance(c6, m, K, X, x, v, dt)
             if c > 0.0:
                 act.append((k, c))
         # capillary bridge: integrated together with the lubrication decay (below)
-        bridge_done = [False] * len(models)
-        for k, pm in enumerate(models):
-            if pm.bridge:
-                rts[k].F_c = bridge_force(pm, kin[k][0]) if rts[k].film is not SEPARATED else 0.0
+        bridge_done = None
+        if self._bridged:
+            bridge_done = [False] * len(models)
+            for k, pm in enumerate(models):
+                if pm.bridge:
+                    rts[k].F_c = bridge_force(pm, kin[k][0]) if rts[k].film is not SEPARATED else 0.0
         if act:
             if len(act) == 1 or not self._coupled:
                 for k, c in act:
@@ -674,44 +779,42 @@ class PairPhysics:
                     Fc = rts[k].F_c if pm.bridge else 0.0
                     if Fc > 0.0:
                         # lubrication and bridge together, exact over the traversed gap
-                        w = lub_forced_end_speed(pm, kin[k][0], vstar[k], dt, Fc / pm.m)
+                        w = _lub_forced_end_speed(pm.K, pm.x_max, kin[k][0], vstar[k], dt, Fc / pm.m)
                         J[k] += pm.m * (vstar[k] - w)
                         bridge_done[k] = True
                     else:
                         J[k] += decay_impulse(c, vstar[k], pm.m, dt)
             else:
-                for k, Jk in _coupled_decay(models, kin, act, vstar, dt):
+                for k, Jk in _coupled_decay(models, kin, act, vstar, dt, self._coupled_info):
                     J[k] += Jk
-        for k, pm in enumerate(models):
-            rt = rts[k]
+        for k, pm, rt, law, bi, bj, bridge, tangential, X in self._pair_consts:
             x, n, v, u_t = kin[k]
             F = J[k] * inv_dt
-            if pm.kind == "dry":
+            if law is not None:  # dry
                 xi = -x
                 if xi > 0.0:
-                    Fd, new_state = self._laws[k].force(xi, v, rt.dry_state, pm.law_params)
+                    Fd, new_state = law.force(xi, v, rt.dry_state, pm.law_params)
                     F += Fd
                     rt.dry_pending = new_state
                 else:
-                    rt.dry_pending = self._laws[k].initial_state()
-            if bridge_done[k]:
+                    rt.dry_pending = law.initial_state()
+            if bridge_done is not None and bridge_done[k]:
                 rt.F_n = F + rt.F_c  # the non-bridge part (for the g estimate)
             else:
                 rt.F_n = F
-                if pm.bridge:
+                if bridge:
                     F -= rt.F_c
             rt.Fn_prev = rt.F_n
             if F:
-                i, j = pm.i, pm.j
                 ax, ay, az = F * n[0], F * n[1], F * n[2]
-                fx[i] -= ax
-                fy[i] -= ay
-                fz[i] -= az
-                fx[j] += ax
-                fy[j] += ay
-                fz[j] += az
+                out[bi] -= ax
+                out[bi + 1] -= ay
+                out[bi + 2] -= az
+                out[bj] += ax
+                out[bj + 1] += ay
+                out[bj + 2] += az
             # tangential lubrication at the contact point (inside the film only)
-            if pm.tangential and x < pm.x_max:
+            if tangential and x < X:
                 ut = math.sqrt(u_t[0] * u_t[0] + u_t[1] * u_t[1] + u_t[2] * u_t[2])
                 if ut > 0.0:
                     xl = pm.x0 if pm.tangential_gap == "frozen" else (x if x > 1e-3 * pm.x_b else 1e-3 * pm.x_b)
@@ -721,31 +824,28 @@ class PairPhysics:
                     s = Jt * inv_dt / ut  # force on j is -s u_t, on i +s u_t
                     rt.F_t = Jt * inv_dt
                     Fx, Fy, Fz = s * u_t[0], s * u_t[1], s * u_t[2]
-                    i, j = pm.i, pm.j
-                    fx[i] += Fx
-                    fy[i] += Fy
-                    fz[i] += Fz
-                    fx[j] -= Fx
-                    fy[j] -= Fy
-                    fz[j] -= Fz
+                    out[bi] += Fx
+                    out[bi + 1] += Fy
+                    out[bi + 2] += Fz
+                    out[bj] -= Fx
+                    out[bj + 1] -= Fy
+                    out[bj + 2] -= Fz
                     # torques: (Ri n) x F_i on i, (-Rj n) x F_j on j, F_j = -F_i: both (R n) x F_i
                     Ri, Rj = pm.Ri, pm.Rj
                     cx = n[1] * Fz - n[2] * Fy
                     cy = n[2] * Fx - n[0] * Fz
                     cz = n[0] * Fy - n[1] * Fx
-                    tx[i] += Ri * cx
-                    ty[i] += Ri * cy
-                    tz[i] += Ri * cz
-                    tx[j] += Rj * cx
-                    ty[j] += Rj * cy
-                    tz[j] += Rj * cz
-        forces = list(zip(fx, fy, fz))
-        torques = list(zip(tx, ty, tz))
-        return forces, torques
+                    out[bi + 3] += Ri * cx
+                    out[bi + 4] += Ri * cy
+                    out[bi + 5] += Ri * cz
+                    out[bj + 3] += Rj * cx
+                    out[bj + 4] += Rj * cy
+                    out[bj + 5] += Rj * cz
+        return out
 
     def commit(self) -> None:
         """Accept the step: the dry laws' history states computed for it become current."""
-        for rt in self.rt:
+        for rt in self._dry:
             rt.dry_state = rt.dry_pending
 
     def pair_quantities(self) -> dict:
@@ -765,7 +865,7 @@ class PairPhysics:
         return out
 
 
-def _coupled_decay(models, kin, act, vstar, dt):
+def _coupled_decay(models, kin, act, vstar, dt, cache=None):
     """Exact decay of the coupled pairs: v' = expm(-A C dt) v, impulses J = A^-1 (v - v').
 
     A_pq = sum over shared bodies b of (G_pb . G_qb)/M_b with G_pb = +n_p for b = i_p and
@@ -777,17 +877,23 @@ def _coupled_decay(models, kin, act, vstar, dt):
     if len(act) == 2:
         (p, cp), (q, cq) = act
         P_, Q_ = models[p], models[q]
-        shared = {P_.i, P_.j} & {Q_.i, Q_.j}
-        if len(shared) == 1:
-            b = shared.pop()
-            sp = 1.0 if b == P_.i else -1.0
-            sq = 1.0 if b == Q_.i else -1.0
-            Mb = P_.Mi if b == P_.i else P_.Mj
+        info = cache.get((p, q)) if cache is not None else None
+        if info is None:
+            shared = {P_.i, P_.j} & {Q_.i, Q_.j}
+            if len(shared) == 1:
+                b = shared.pop()
+                info = (1, 1.0 if b == P_.i else -1.0, 1.0 if b == Q_.i else -1.0, P_.Mi if b == P_.i else P_.Mj)
+            else:
+                info = (len(shared), 0.0, 0.0, 0.0)
+            if cache is not None:
+                cache[(p, q)] = info
+        n_shared, sp, sq, Mb = info
+        if n_shared == 1:
             np_, nq = kin[p][1], kin[q][1]
             a12 = sp * sq / Mb * (np_[0] * nq[0] + np_[1] * nq[1] + np_[2] * nq[2])
             J1, J2 = _decay2(1.0 / P_.m, a12, 1.0 / Q_.m, cp, cq, vstar[p], vstar[q], dt)
             return [(p, J1), (q, J2)]
-        if not shared:
+        if not n_shared:
             return [(p, decay_impulse(cp, vstar[p], P_.m, dt)), (q, decay_impulse(cq, vstar[q], Q_.m, dt))]
     ks = [k for k, _ in act]
     cs = {k: c for k, c in act}

@@ -93,6 +93,16 @@ class PybulletStepper:
         self._forces = forces
         self._torques = torques
 
+    def push_flat(self, flat: Sequence) -> None:
+        """:meth:`push` from one flat list [fx, fy, fz, tx, ty, tz] per body (N, N m)."""
+        self._forces = [flat[b:b + 3] for b in range(0, 6 * self.n_bodies, 6)]
+        self._torques = [flat[b + 3:b + 6] for b in range(0, 6 * self.n_bodies, 6)]
+
+    def step_many(self, dt: float, n: int) -> None:
+        """``n`` steps of ``dt`` with the pushed forces held (exactly ``n`` :meth:`step` calls)."""
+        for _ in range(n):
+            self.step(dt)
+
     def _positions(self):
         cid, po = self.client, self._pos_orn
         return [po(bid, cid)[0] for bid in self.body_ids]

@@ -18,6 +18,15 @@ result; ``log.end`` is called first.
 
 A run is a pure function of (spec, engine, settings): no process-global state, every input
 and the output picklable, deterministic (tests check reruns are identical).
+
+Cost (``runners/step_cost.py`` measures it beside a bare engine loop): the per-step path
+keeps the phases' bound methods and constants in locals, runs the state checks in one pass
+(:func:`_state_ok`), pushes one flat force list (``Stepper.push_flat``), and, until the first
+pair engages, takes the *free-flight fast path* (:func:`_coast`) at every state where the
+full loop would provably do nothing but bookkeeping and a zero-force coarse step: the
+pendulum swing before contact (~500 of the ~550 steps of a release run) then costs the
+engine step plus a few microseconds.  Results are bit-identical to the full loop's (a
+logged run never coasts; tests compare the two).
 """
 from __future__ import annotations
 
@@ -25,7 +34,7 @@ import math
 import time
 
 from runners import outcomes
-from runners.dt_policy import DtPolicy, NumericalSettings
+from runners.dt_policy import ENGAGE_TOL, DtPolicy, NumericalSettings
 from runners.engines import engine as engine_info
 from runners.pair_forces import PairPhysics, kinetic_energy
 from runners.pair_model import pair_models
@@ -82,7 +91,6 @@ def run(spec: SceneSpec, engine: str = "mujoco", settings: NumericalSettings | N
     t_first = float(rig.meta.get("t_first_contact", 0.0) or 0.0)
     t_max = settings.t_max if settings.t_max is not None else t_first + settings.window(scene)
     logging = not isinstance(log, NullLog)
-
     stepper = info.stepper(rig)
     st = stepper.state()
     e_ref = kinetic_energy(masses, inertias, st) + 0.5 * masses[0] * v_ref * v_ref
@@ -90,7 +98,7 @@ def run(spec: SceneSpec, engine: str = "mujoco", settings: NumericalSettings | N
     events: list[dict] = []
     steps = 0
     outcome = None
-    wet = [pm.kind == "wet" for pm in models]
+    wet_idx = tuple(k for k, pm in enumerate(models) if pm.kind == "wet")
     log.begin(spec, engine, rig)
 
     def partial(word: str, st_now) -> RunResult:
@@ -105,58 +113,85 @@ def run(spec: SceneSpec, engine: str = "mujoco", settings: NumericalSettings | N
         stepper.close()
         raise RunUnstable(why, where, res)
 
+    # the per-step path: bound methods and constants in locals
+    kinematics, transitions, choose = phys.kinematics, phys.transitions, policy.choose
+    forces_flat, commit, post_impulse_speeds = phys.forces_flat, phys.commit, phys.post_impulse_speeds
+    settled_fn = outcomes.settled
+    push_flat, step, state = stepper.push_flat, stepper.step, stepper.state
+    inject = phys.inject
+    max_steps = settings.max_steps
+    halves = tuple((0.5 * M, 0.5 * I) for M, I in zip(masses, inertias))
+    # free-flight fast path (module docstring of _coast): injected, unlogged runs, until the
+    # first pair engages
+    coast = _Coast(phys, policy, stepper, masses, inertias, e_max, t_max, max_steps,
+                   (scene, settle_speed, beta_stop, strings)) if inject and not logging else None
     try:
         while True:
+            if coast is not None:
+                if coast.alive():
+                    n_c, st, exc = _coast(coast, st, steps)
+                    steps += n_c
+                    if exc is not None:  # the engine's own instability detector, as below
+                        if type(exc).__name__ == "EngineUnstable":
+                            fail(f"engine unstable: {exc}", {"t": st.time, "step": steps}, st)
+                        raise exc
+                else:
+                    coast = None
             t = st.time
             # ---- checks on the state the engine gave us
-            for p in st.positions:
-                if not (math.isfinite(p[0]) and math.isfinite(p[1]) and math.isfinite(p[2])):
-                    fail("non-finite position", {"t": t, "step": steps}, st)
-            ke = kinetic_energy(masses, inertias, st)
-            if not math.isfinite(ke) or ke > e_max:
-                fail(f"runaway kinetic energy {ke:.6g} J (limit {e_max:.6g} J)", {"t": t, "step": steps}, st)
-            kin = phys.kinematics(st)
-            if phys.inject:
-                for k, kn in enumerate(kin):
-                    if wet[k] and kn[0] <= 0.0:
+            if not _state_ok(st, halves, e_max):
+                for p in st.positions:
+                    if not (math.isfinite(p[0]) and math.isfinite(p[1]) and math.isfinite(p[2])):
+                        fail("non-finite position", {"t": t, "step": steps}, st)
+                ke = kinetic_energy(masses, inertias, st)
+                if not math.isfinite(ke) or ke > e_max:
+                    fail(f"runaway kinetic energy {ke:.6g} J (limit {e_max:.6g} J)", {"t": t, "step": steps}, st)
+            kin = kinematics(st)
+            if inject:
+                for k in wet_idx:
+                    kn = kin[k]
+                    if kn[0] <= 0.0:
                         rt = phys.rt[k]
                         fail(f"gap jumped through the film in one step: x={kn[0]:.6g} m after x={rt.x:.6g} m "
                              f"(rebound gap {rt.x_reb:.6g} m)", {"t": t, "step": steps, "pair": models[k].name}, st)
             # ---- film states, rebound impulses
-            evs, impulses = phys.transitions(t, kin, st)
-            for k, rt in enumerate(phys.rt):
-                if rt.jump is not None:
-                    xa, xb, xr = rt.jump
-                    fail(f"gap jumped through the film in one step: from x={xa:.6g} m to x={xb:.6g} m, past the "
-                         f"rebound gap {xr:.6g} m by more than {100 * settings.rebound_tolerance:g} %",
-                         {"t": t, "step": steps, "pair": models[k].name}, st)
-            for name, kind, detail in evs:
-                events.append({"t": t, "pair": name, "event": kind, "detail": detail})
-                log.event(t, name, kind, detail)
-            if not any(impulses):
-                outcome = outcomes.settled(scene, phys, kin, settle_speed, beta_stop, strings)
+            evs, impulses = transitions(t, kin, st)
+            if phys.jumped:
+                for k, rt in enumerate(phys.rt):
+                    if rt.jump is not None:
+                        xa, xb, xr = rt.jump
+                        fail(f"gap jumped through the film in one step: from x={xa:.6g} m to x={xb:.6g} m, past the "
+                             f"rebound gap {xr:.6g} m by more than {100 * settings.rebound_tolerance:g} %",
+                             {"t": t, "step": steps, "pair": models[k].name}, st)
+            if evs:
+                for name, kind, detail in evs:
+                    events.append({"t": t, "pair": name, "event": kind, "detail": detail})
+                    log.event(t, name, kind, detail)
+            hit = any(impulses)
+            if not hit:
+                outcome = settled_fn(scene, phys, kin, settle_speed, beta_stop, strings)
                 if outcome is not None:
                     break
             if t >= t_max:
                 break
-            if steps >= settings.max_steps:
+            if steps >= max_steps:
                 fail(f"step limit {settings.max_steps} reached before the outcome settled", {"t": t, "step": steps}, st)
             # ---- step
-            vstar = phys.post_impulse_speeds(kin, impulses) if any(impulses) else None
-            dt = policy.choose(kin, vstar)
-            forces, torques = phys.forces(st, kin, dt, impulses)
+            vstar = post_impulse_speeds(kin, impulses) if hit else None
+            dt = choose(kin, vstar)
+            flat = forces_flat(st, kin, dt, impulses, hit)
             if logging:  # the state at t with the forces held over [t, t + dt]
                 log.step(t, st.positions, phys.pair_quantities())
-            stepper.push(forces, torques)
+            push_flat(flat)
             try:
-                stepper.step(dt)
+                step(dt)
             except Exception as exc:  # the engine's own instability detector
                 if type(exc).__name__ == "EngineUnstable":
                     fail(f"engine unstable: {exc}", {"t": t, "step": steps}, st)
                 raise
-            phys.commit()
+            commit()
             steps += 1
-            st = stepper.state()
+            st = state()
     except RunUnstable:
         raise
     except BaseException:
@@ -178,6 +213,158 @@ def run(spec: SceneSpec, engine: str = "mujoco", settings: NumericalSettings | N
     log.event(st.time, "", "outcome", outcome)
     log.end(res)
     return res
+
+
+def _state_ok(st, halves, e_max) -> bool:
+    """Every position finite and the kinetic energy finite and within ``e_max``: the loop's
+    state checks in one pass (when False the loop re-runs them one by one, to say why).
+    ``halves``: (M/2, I/2) per body; the energy is :func:`kinetic_energy`'s, to the bit (a
+    finite position sum that overflows only sends the loop to the one-by-one checks)."""
+    e = 0.0
+    s = 0.0
+    for (hM, hI), p, (u0, u1, u2), (w0, w1, w2) in zip(halves, st.positions, st.velocities, st.angular_velocities):
+        s += p[0] + p[1] + p[2]
+        e += hM * (u0 * u0 + u1 * u1 + u2 * u2) + hI * (w0 * w0 + w1 * w1 + w2 * w2)
+    return math.isfinite(s) and math.isfinite(e) and e <= e_max
+
+
+class _Coast:
+    """Constants of the free-flight fast path (:func:`_coast`) of one run."""
+
+    def __init__(self, phys: PairPhysics, policy: DtPolicy, stepper, masses, inertias, e_max, t_max, max_steps,
+                 settle_args):
+        s = policy.s
+        self.phys = phys
+        self.rts = phys.rt
+        self.fixed = policy.fixed
+        self.dt = s.dt_fixed if policy.fixed else s.dt_coarse
+        self.dt_coarse = s.dt_coarse
+        self.usable = policy.fixed or self.dt >= s.dt_min
+        self.stepper = stepper
+        self.halves, self.e_max = tuple((0.5 * M, 0.5 * I) for M, I in zip(masses, inertias)), e_max
+        self.t_max, self.max_steps = t_max, max_steps
+        self.settle_args = settle_args
+        self.zero = [0.0] * (6 * phys.n)
+        pairs = []
+        for pm, rt in zip(phys.models, phys.rt):
+            if pm.kind == "wet":
+                kind = 0
+            elif pm.kind == "dry":
+                kind = 1
+            elif pm.kind == "hard":
+                kind = 2
+            else:  # a kind the fast path does not know: never coast
+                self.usable = False
+                kind = -1
+            pairs.append((pm.i, pm.j, pm.Ri, pm.Rj, kind, pm.x_range * (1.0 + 1e-5),
+                          pm.x_range * (1.0 + ENGAGE_TOL), pm.x_range, pm.x_max,
+                          pm.x_rupture if pm.bridge else -math.inf, s.hard_overlap * pm.Ri, rt, pm.m))
+        self.pairs = tuple(pairs)
+        self.watch = tuple((rt, p[5] if p[4] == 0 else 0.0) for rt, p in zip(phys.rt, pairs))
+
+    def alive(self) -> bool:
+        """Worth trying the fast path?  Never again once a pair has engaged (for good); not
+        while a pair was inside its range at the last state the loop saw (e.g. the bridged
+        Stokes's-cradle targets, which feel their film from the start).  Only a heuristic:
+        :func:`_coast` itself decides, state by state, what may be coasted."""
+        if not self.usable:
+            return False
+        for rt, x_in in self.watch:
+            if rt.engaged:
+                self.usable = False
+                return False
+            if rt.x <= x_in:
+                return False
+        return True
+
+
+def _coast(c: _Coast, st, steps: int):
+    """Free-flight fast path: step on from state ``st`` while every pair is far outside its
+    interaction range and nothing but the engine happens; returns (steps taken, the state
+    reached, an engine exception or None).
+
+    A state is coasted only when the full loop would provably do nothing at it but the
+    per-pair bookkeeping and one engine step with zero forces: the state checks pass, no
+    pair is engaged, every pair is outside its range (wet: beyond x_range, so no film event
+    and no lubrication over the step, x - v_n dt >= x_max, no bridge force; dry: apart;
+    hard: apart), the dt policy would choose the coarse step (the same rules: wet
+    (x - x_range)/v_n >= dt, dry not touching within it, hard max(x, overlap)/v_n >= dt), the
+    outcome is not settled, and the time and step limits are not reached.  Then it does what
+    the loop would: the bookkeeping of :meth:`PairPhysics.transitions` (x_prev, x, v_n, g,
+    v_prev, x_min), the zero forces of :meth:`PairPhysics.forces_flat` (F_n, F_t, F_c,
+    Fn_prev, the step length), and the step.  At the first state that fails a condition it
+    returns *before* touching anything, and the full loop takes that state as usual; so the
+    steps, their lengths and every result are those of the full loop (checked bit for bit
+    by tests/test_engine_numerics.py)."""
+    phys = c.phys
+    stepper = c.stepper
+    step, state = stepper.step, stepper.state
+    halves, e_max = c.halves, c.e_max
+    t_max, max_steps = c.t_max, c.max_steps
+    scene, settle_speed, beta_stop, strings = c.settle_args
+    settled_fn = outcomes.settled
+    dt, dt_coarse, fixed = c.dt, c.dt_coarse, c.fixed
+    pairs = c.pairs
+    sqrt = math.sqrt
+    n = 0
+    pushed = False
+    while True:
+        t = st.time
+        if t >= t_max or steps + n >= max_steps or not _state_ok(st, halves, e_max):
+            break
+        P, U = st.positions, st.velocities
+        kin = []
+        for i, j, Ri, Rj, kind, x_tol, x_eng, xr, X, x_rup, hov, rt, m in pairs:  # (none engaged: alive())
+            ri, rj, ui, uj = P[i], P[j], U[i], U[j]
+            dx, dy, dz = rj[0] - ri[0], rj[1] - ri[1], rj[2] - ri[2]
+            dist = sqrt(dx * dx + dy * dy + dz * dz)
+            nx, ny, nz = dx / dist, dy / dist, dz / dist
+            v = -((uj[0] - ui[0]) * nx + (uj[1] - ui[1]) * ny + (uj[2] - ui[2]) * nz)
+            x = dist - Ri - Rj
+            if kind == 0:  # wet
+                if not (x > x_tol and x > x_eng and x >= X and x > x_rup):
+                    break
+                if v > 0.0 and (x - v * dt < X or (not fixed and (x - xr) / v < dt)):
+                    break
+            elif kind == 1:  # dry
+                if not x >= 0.0 or (not fixed and v > 0.0 and x < v * dt_coarse):
+                    break
+            else:  # hard
+                if not x > 0.0 or (not fixed and v > 0.0 and max(x / v, hov / v) < dt):
+                    break
+            kin.append((x, (nx, ny, nz), v, None))
+        else:
+            if settled_fn(scene, phys, kin, settle_speed, beta_stop, strings) is not None:
+                break
+            dt_prev = phys._dt_prev
+            for (x, _n, v, _u), p in zip(kin, pairs):
+                rt = p[11]
+                rt.x_prev = rt.x
+                rt.x = x
+                rt.v_n = v
+                v_prev = rt.v_prev
+                if v_prev is not None and dt_prev > 0.0:
+                    rt.g = (v - v_prev) / dt_prev + rt.Fn_prev / p[12]
+                rt.v_prev = v
+                if x < rt.x_min:
+                    rt.x_min = x
+            if not pushed:  # what forces_flat would set and push (unchanged while coasting)
+                for p in pairs:
+                    rt = p[11]
+                    rt.F_n = rt.F_t = rt.F_c = 0.0
+                    rt.Fn_prev = 0.0
+                phys._dt_prev = dt
+                stepper.push_flat(c.zero)
+                pushed = True
+            try:
+                step(dt)
+            except Exception as exc:
+                return n, st, exc
+            n += 1
+            st = state()
+            continue
+        break
+    return n, st, None
 
 
 def _result(spec, engine, outcome, st, rig, phys, events, steps, wall0, extra) -> RunResult:

@@ -39,6 +39,14 @@ class Stepper(Protocol):
 
     def step(self, dt: float) -> None: ...
 
+    def push_flat(self, flat: Sequence) -> None:
+        """:meth:`push` from one flat list [fx, fy, fz, tx, ty, tz] per body, in body order
+        (N, N m): the run loop's hot path (no per-body tuples)."""
+
+    def step_many(self, dt: float, n: int) -> None:
+        """``n`` steps of ``dt`` with the pushed forces held: exactly ``n`` calls of
+        :meth:`step`, without the Python round trip of the run loop."""
+
     def string_tensions(self) -> list[float]: ...
 
     def close(self) -> None: ...

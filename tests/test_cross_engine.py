@@ -75,15 +75,9 @@ KNOWN_DIFFERENCES = {
 # - oblique-pendulum [mmu_x0med_cs_asmall] from a release swing settled S on MuJoCo one
 #   step after film contact: "omega reversed" without a tolerance saw round-off spins of
 #   1e-52 rad/s (runners/outcomes.py); PyBullet has exact zeros.
-_MJ_MAXVAL_BUG = (
-    "MuJoCo only: the glass-bead rig is built in scaled units (scenes/mujoco_builder.py model_units: length "
-    "1e-4 m, mass 1e-8 kg) and MuJoCo flags |qacc| > mjMAXVAL = 1e10 as unstable.  At v_imp = 5 m/s the "
-    "small-gap x_gt (8.68 um) exceeds x0 = 8 um, so the rebound impulse J = m (1 + e_dry) v comes at step 0 "
-    "as a force J/dt over dt = 1.6e-7 s: du = 4.97 m/s per sphere, a = 3.1e7 m/s^2 = 3.1e11 model units > 1e10, "
-    "and MuJoCo resets (EngineUnstable at t = 0).  PyBullet runs it: B, e_n = 0.98819 vs theory 0.98828.  "
-    "Cure (checked with a patched model_units returning (1.0, 1e-8)): scale only the mass - inertia 4.2e-9 "
-    "model units, far above mjMINVAL; MuJoCo then gives e_n 0.98819 and 1.03597 (30 deg), identical to "
-    "PyBullet (|du| <= 9e-16 m/s)")
+# - MuJoCo reset its state on the Fig. 6.3 beads at v_imp = 5 m/s: the scaled model units
+#   (length and mass only) left |qacc| above mjMAXVAL = 1e10; scenes/mujoco_builder.py now
+#   also scales time (1e-4 s), and these cases run on both engines.
 
 
 _ENGINE_XFAIL: dict = {}  # case id -> (engine, reason)
@@ -140,8 +134,8 @@ EXTRA_CASES = [
     _case("oblique-pendulum", "fig6.2", v_imp=0.3, theta0=30.0),                 # S after rotation
     _case("oblique-pendulum", "fig6.2", v_imp=1.0),                              # B head-on
     _case("oblique-pendulum", "fig6.2", v_imp=1.0, theta0=20.0, strings=False),  # B oblique
-    _case("oblique-free", "fig6.3", v_imp=5.0, xfail_engine=("mujoco", _MJ_MAXVAL_BUG)),  # B, rebound at x0
-    _case("oblique-free", "fig6.3", v_imp=5.0, theta0=30.0, xfail_engine=("mujoco", _MJ_MAXVAL_BUG)),  # B oblique
+    _case("oblique-free", "fig6.3", v_imp=5.0),  # B, rebound at x0
+    _case("oblique-free", "fig6.3", v_imp=5.0, theta0=30.0),  # B oblique
     _case("oblique-free", None, v_imp=3.0, theta0=60.0, xfail_theory=_FREE_OBLIQUE_MODEL),  # SRS, centrifugal
     _case("stokes-cradle", None, start="release"),
     _case("wet-pair", "fig6.2", v_imp=0.5, start="release"),

@@ -115,14 +115,13 @@ def _bisect(make, lo, hi, n, engine):
 def test_free_pair_critical_numbers_match_theory():
     """Fig. 6.3 beads (free, bridge to rupture): St_n* (head-on) and Ce* (60 deg) by
     geometric bisection on the engine, within 5 % of the theory's (5 halvings: resolution
-    ~2 %).  Runs on PyBullet: at St_n ~ 0.1 the 2 m/s micro-collision needs ~1e7 m/s^2,
-    which MuJoCo's model units (length 1e-4 m, time 1 s) turn into qacc > 1e10, MuJoCo's
-    'huge value' limit (reported to the builder's owner); the Ce* runs (0.6 m/s) work on
-    both, and MuJoCo is checked at one point on each side."""
+    ~2 %).  On MuJoCo, whose model for the beads runs in scaled units (length 1e-4 m, mass
+    1e-8 kg, time 1e-4 s) so the ~1e7 m/s^2 of these impacts stays below its 1e10 'huge
+    value' limit; PyBullet gives the same steps to round-off (test_cross_engine.py)."""
     st_th = float(critical_stokes(_free(1.0), 0.0))
     ce_th = float(critical_centrifugal(_free(1.0), 60.0))
-    st = _bisect(lambda s: _free(St=s), 0.08, 0.16, 5, "pybullet")
-    ce = _bisect(lambda c: _free(Ce=c, theta0=60.0), 3.0, 6.0, 5, "pybullet")
+    st = _bisect(lambda s: _free(St=s), 0.08, 0.16, 5, "mujoco")
+    ce = _bisect(lambda c: _free(Ce=c, theta0=60.0), 3.0, 6.0, 5, "mujoco")
     assert st == pytest.approx(st_th, rel=0.05)
     assert ce == pytest.approx(ce_th, rel=0.05)
     assert run(_free(Ce=0.9 * ce_th, theta0=60.0)).outcome == "S"

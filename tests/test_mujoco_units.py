@@ -10,8 +10,11 @@ everything back to SI, so MuJoCo and PyBullet (SI) integrate the same equations.
 import numpy as np
 import pytest
 
+from runners.dt_policy import fixed
 from runners.mujoco_stepper import MujocoStepper
 from runners.run_loop import run
+from runners.runlog import RunLog
+from runners.step_cost import measure_step_cost
 from scenes.catalog import resolve
 from scenes.mujoco_builder import mjcf_from_rig, model_units
 from scenes.rig_builder import rig_from_spec
@@ -51,3 +54,75 @@ def test_fig63_free_collision_runs_on_mujoco_and_matches_pybullet(St, theta0):
             assert abs(ca - cb) <= 5e-3 * v_ref, (k, a.velocities[k], b.velocities[k])
     assert a.restitution["12"]["e_n"] == pytest.approx(b.restitution["12"]["e_n"], rel=5e-3, abs=1e-12)
     assert peak[0] < 1e7  # far below mjMAXVAL = 1e10 in model units
+
+
+# ---------------------------------------------------------------- the per-step path
+# (runners/run_loop.py's free-flight fast path and runners/step_cost.py; kept here with the
+# other MuJoCo-stepper checks of this change)
+class _Watching(RunLog):
+    """A RunLog that records nothing: the loop then takes its logging path, which never
+    uses the free-flight fast path - the reference the fast path must reproduce."""
+
+
+def _record(r):
+    return (r.outcome, r.steps, r.sim_time, r.velocities, r.restitution, r.numbers,
+            [(e["t"], e["pair"], e["event"], e["detail"]) for e in r.events], r.extra["pairs"])
+
+
+@pytest.mark.parametrize("scene,preset,over,engine,settings", [
+    ("wet-pair", "fig6.2", {"v_imp": 0.8}, "mujoco", None),
+    ("wet-pair", "fig6.2", {"v_imp": 0.8}, "pybullet", None),
+    ("newtons-cradle", None, {"law": "hertz"}, "mujoco", None),
+    ("newtons-cradle", None, {"law": "hard"}, "mujoco", None),
+    ("oblique-pendulum", "fig6.2", {"theta0": 30.0}, "mujoco", None),
+    ("stokes-cradle", "hmu_cs_tk", {"v_imp": 1.2}, "mujoco", None),
+    ("wet-pair", "fig6.2", {"v_imp": 0.3}, "mujoco", fixed(1e-4)),
+])
+def test_free_flight_fast_path_changes_nothing(scene, preset, over, engine, settings):
+    """Release runs coast through the pendulum swing (hundreds of coarse steps with no pair
+    in range) on the fast path; every recorded number is bit-identical to the full loop's."""
+    spec = resolve(scene, preset, over)
+    fast = run(spec, engine=engine, settings=settings)
+    full = run(spec, engine=engine, settings=settings, log=_Watching())
+    assert _record(fast) == _record(full)
+
+
+def test_measure_step_cost_side_by_side():
+    spec = resolve("wet-pair", "fig6.2", {"v_imp": 0.8})
+    r = measure_step_cost(spec, "mujoco", n=1)
+    assert r["steps"] == run(spec).steps and r["coast_steps"] > 0.8 * r["steps"] - 100
+    assert r["bare_us"] > 0 and r["injected_us"] > r["bare_us"] and r["ratio"] == pytest.approx(
+        r["injected_us"] / r["bare_us"])
+    assert {"state", "kinematics", "transitions", "dt", "forces", "push", "step", "loop"} <= set(r["phases_us"])
+    r = measure_step_cost(resolve("stokes-cradle", "hmu_cs_tk", {"v_imp": 1.2, "start": "contact"}), "pybullet", n=1)
+    assert r["coast_steps"] == 0 and r["steps"] > 100
+
+
+def test_inlined_pair_kinematics_equal_the_reference_bit_for_bit():
+    """PairPhysics.kinematics inlines forces.geometry.pair_kinematics with the same
+    arithmetic: x, n and v_n identical (==), u_t too on pairs that use it (tangential)."""
+    import random
+
+    from forces.geometry import pair_kinematics
+    from runners.pair_forces import PairPhysics
+    from runners.pair_model import pair_models
+    from runners.stepper import BodyState
+
+    rnd = random.Random(7)
+    for scene, preset in (("oblique-pendulum", "fig6.2"), ("stokes-cradle", None)):
+        spec = resolve(scene, preset)
+        rig = rig_from_spec(spec)
+        models = pair_models(spec, rig)
+        phys = PairPhysics(models, len(rig.spheres), [s.mass for s in rig.spheres],
+                           [s.inertia for s in rig.spheres], 1.0)
+        for _ in range(50):
+            def vecs(scale):
+                return [tuple(rnd.uniform(-scale, scale) for _ in range(3)) for _ in rig.spheres]
+            st = BodyState(0.0, [tuple(c + d for c, d in zip(s.position, e)) for s, e in zip(rig.spheres, vecs(1e-3))],
+                           vecs(1.0), vecs(50.0))
+            for pm, (x, n, v, u_t) in zip(models, phys.kinematics(st)):
+                i, j = pm.i, pm.j
+                ref = pair_kinematics(st.positions[i], st.positions[j], st.velocities[i], st.velocities[j],
+                                      st.angular_velocities[i], st.angular_velocities[j], pm.Ri, pm.Rj)
+                assert (x, n, v) == ref[:3]
+                assert u_t == (ref[3] if pm.tangential else None)

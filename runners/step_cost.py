@@ -1,0 +1,315 @@
+"""Cost of the injected step, measured side by side in one process:
+``measure_step_cost(spec, engine='mujoco', n=5) -> dict``.
+
+On the same model and the same dt sequence (recorded from one run of the loop):
+
+- ``bare_us``: a bare engine loop, nothing but the engine step (MuJoCo: ``mj_step`` with
+  ``opt.timestep`` set when dt changes; PyBullet: ``stepSimulation`` with ``fixedTimeStep``
+  set when dt changes), on a fresh data/world of the same model;
+- ``face_us``: the :class:`runners.stepper.Stepper` face alone (``state()``, a push of zero
+  forces, ``step(dt)``) - what any Python driver of the engine pays;
+- ``injected_us``: the full run loop (:func:`runners.run_loop.run`, no logging), the loop
+  only (from ``log.begin`` to ``log.end``: the model build and the result record excluded);
+- ``phases_us``: the loop's time per step by phase, from one more run with every phase
+  wrapped in a timer (the timer's own cost, calibrated, subtracted): ``state`` (read the
+  bodies), ``checks`` (finite state, kinetic energy), ``kinematics``, ``transitions`` (film
+  states, rebound impulses), ``outcome`` (settle check), ``dt`` (policy), ``forces``,
+  ``push``, ``step`` (the stepper's step, engine step included), ``commit``, ``coast``
+  (the free-flight fast path's own bookkeeping, if it ran), and ``loop`` (the rest: the
+  run loop's own lines).  ``engine_us`` is the bare step again, so ``step - engine`` is the
+  stepper's overhead around the engine step.
+
+Every time is the best of ``n`` repetitions (µs per step); the machine is shared, so
+compare the ratios of one call, not absolute numbers across calls.  ``ratio`` is
+injected/bare.  Nothing is written; the phase timers are removed before returning (they
+patch class attributes for the duration of one run: do not call this from two threads).
+"""
+from __future__ import annotations
+
+import time
+
+from runners import outcomes
+from runners import run_loop as _rl
+from runners.dt_policy import DtPolicy, NumericalSettings
+from runners.engines import engine as engine_info
+from runners.pair_forces import PairPhysics
+from runners.runlog import NullLog
+
+_pc = time.perf_counter
+
+
+class _Clock(NullLog):
+    """A NullLog (so the loop does not log) that notes when the loop starts and ends."""
+
+    def begin(self, spec, engine, rig=None):
+        self.t0 = _pc()
+
+    def end(self, result):
+        self.t1 = _pc()
+
+
+def _stepper_class(engine: str):
+    if engine_info(engine).backend == "mujoco":
+        from runners.mujoco_stepper import MujocoStepper
+
+        return MujocoStepper
+    from runners.pybullet_stepper import PybulletStepper
+
+    return PybulletStepper
+
+
+class _Patch:
+    """Temporarily replace attributes (restored by ``undo``)."""
+
+    def __init__(self):
+        self.saved = []
+
+    def set(self, owner, name, value):
+        if name in vars(owner) or hasattr(owner, name):
+            self.saved.append((owner, name, vars(owner).get(name, _MISSING)))
+            setattr(owner, name, value)
+
+    def undo(self):
+        for owner, name, old in reversed(self.saved):
+            if old is _MISSING:
+                delattr(owner, name)
+            else:
+                setattr(owner, name, old)
+        self.saved.clear()
+
+
+_MISSING = object()
+
+
+def _record_dts(spec, engine, settings, rig):
+    """One run of the loop, recording every engine step's dt (step_many expanded)."""
+    cls = _stepper_class(engine)
+    dts: list[float] = []
+    p = _Patch()
+    step0 = cls.step
+    many0 = getattr(cls, "step_many", None)
+
+    def step(self, dt):
+        dts.append(dt)
+        return step0(self, dt)
+
+    def step_many(self, dt, k):
+        dts.extend([dt] * k)
+        return many0(self, dt, k)
+
+    p.set(cls, "step", step)
+    if many0 is not None:
+        p.set(cls, "step_many", step_many)
+    try:
+        res = _rl.run(spec, engine, settings, None, rig)
+    finally:
+        p.undo()
+    return dts, res
+
+
+def _rig(spec, rig):
+    if rig is not None:
+        return rig
+    from scenes.rig_builder import rig_from_spec
+
+    return rig_from_spec(spec)
+
+
+def _bare(engine, rig, dts, n):
+    """Best-of-n seconds of the bare engine loop over ``dts``, and of the stepper face."""
+    info = engine_info(engine)
+    zero = [(0.0, 0.0, 0.0)] * len(rig.spheres)
+    best_bare = best_face = float("inf")
+    for _ in range(n):
+        s = info.stepper(rig)
+        try:
+            if info.backend == "mujoco":
+                import mujoco
+
+                model, data, mj_step = s.model, s.data, mujoco.mj_step
+                scale = s.units[2] if len(s.units) > 2 else 1.0  # the model's time unit (s)
+                opt = model.opt
+                last = None
+                t0 = _pc()
+                for dt in dts:
+                    if dt != last:
+                        opt.timestep = dt / scale
+                        last = dt
+                    mj_step(model, data)
+                t = _pc() - t0
+            else:
+                from scenes.pybullet_import import quiet_pybullet
+
+                pb = quiet_pybullet()
+                cid, stepsim, setp = s.client, pb.stepSimulation, pb.setPhysicsEngineParameter
+                last = None
+                t0 = _pc()
+                for dt in dts:
+                    if dt != last:
+                        setp(fixedTimeStep=dt, numSubSteps=0, physicsClientId=cid)
+                        last = dt
+                    stepsim(cid)
+                t = _pc() - t0
+        finally:
+            s.close()
+        best_bare = min(best_bare, t)
+        s = info.stepper(rig)
+        try:
+            state, push, step = s.state, s.push, s.step
+            t0 = _pc()
+            for dt in dts:
+                state()
+                push(zero, zero)
+                step(dt)
+            t = _pc() - t0
+        finally:
+            s.close()
+        best_face = min(best_face, t)
+    return best_bare, best_face
+
+
+def _loop_time(spec, engine, settings, rig):
+    clock = _Clock()
+    res = _rl.run(spec, engine, settings, clock, rig)
+    return clock.t1 - clock.t0, res
+
+
+def _timer_overhead() -> float:
+    """Seconds a phase timer adds *inside its own timed window* per call: the recorded time
+    of an empty function (one clock read and the forwarded call; the rest of the timer's
+    cost falls outside the windows and is not in the plain run the phases are set against)."""
+    acc = [0.0]
+    stack = [0.0]
+
+    def f(*args, **kw):
+        return None
+
+    def w(*args, **kw):
+        stack.append(0.0)
+        t0 = _pc()
+        r = f(*args, **kw)
+        el = _pc() - t0
+        acc[0] += el - stack.pop()
+        stack[-1] += el
+        return r
+
+    best = float("inf")
+    for _ in range(5):
+        k = 20000
+        acc[0] = 0.0
+        for _ in range(k):
+            w(1, 2)
+        best = min(best, acc[0] / k)
+    return max(best, 0.0)
+
+
+def _phases(spec, engine, settings, rig):
+    """One run with every phase wrapped in a timer: {phase: [exclusive seconds, calls]},
+    loop seconds, result.  Nested phases (the free-flight fast path reads the state and
+    steps the engine) count in their own phase, not in the caller's."""
+    cls = _stepper_class(engine)
+    acc: dict[str, list] = {}
+    stack = [0.0]  # inclusive time of the children of the current frame
+    p = _Patch()
+
+    def wrap(owner, name, phase, count=None):
+        f = getattr(owner, name, None)
+        if f is None:
+            return
+        a = acc.setdefault(phase, [0.0, 0])
+
+        def w(*args, **kw):
+            stack.append(0.0)
+            t0 = _pc()
+            r = f(*args, **kw)
+            el = _pc() - t0
+            a[0] += el - stack.pop()
+            a[1] += 1
+            stack[-1] += el
+            if count is not None:
+                count(r)
+            return r
+
+        p.set(owner, name, w)
+
+    wrap(cls, "state", "state")
+    wrap(cls, "push", "push")
+    wrap(cls, "push_flat", "push")
+    wrap(cls, "step", "step")
+    wrap(cls, "step_many", "step")
+    if hasattr(_rl, "_state_ok"):
+        wrap(_rl, "_state_ok", "checks")
+    else:
+        wrap(_rl, "kinetic_energy", "checks")
+    wrap(PairPhysics, "kinematics", "kinematics")
+    wrap(PairPhysics, "transitions", "transitions")
+    wrap(outcomes, "settled", "outcome")
+    wrap(DtPolicy, "choose", "dt")
+    wrap(PairPhysics, "post_impulse_speeds", "dt")
+    wrap(PairPhysics, "forces", "forces")
+    wrap(PairPhysics, "forces_flat", "forces")
+    wrap(PairPhysics, "commit", "commit")
+    coast_steps = [0]
+
+    def count(r):
+        coast_steps[0] += r[0]
+
+    wrap(_rl, "_coast", "coast", count)
+    try:
+        loop, res = _loop_time(spec, engine, settings, rig)
+    finally:
+        p.undo()
+    return acc, loop, res, coast_steps[0]
+
+
+def measure_step_cost(spec, engine: str = "mujoco", n: int = 5, settings: NumericalSettings | None = None,
+                      rig=None) -> dict:
+    """Bare engine loop vs the full injected loop on scene ``spec`` (module docstring).
+
+    Returns a dict: scene, preset, engine, steps, sim_time, bare_us, face_us, injected_us,
+    ratio (injected/bare), face_ratio, phases_us {phase: us per step}, phase_calls
+    {phase: calls}, timer_us (the calibrated timer cost per call), coast_steps (steps taken
+    by the free-flight fast path), outcome.  Times in microseconds per engine step."""
+    settings = NumericalSettings() if settings is None else settings
+    rig = _rig(spec, rig)
+    dts, res = _record_dts(spec, engine, settings, rig)
+    steps = len(dts)
+    if steps == 0:
+        raise ValueError("the run took no steps: nothing to measure")
+    best_bare = best_face = best_loop = float("inf")
+    for _ in range(max(1, n)):  # interleaved: the machine load affects all alike
+        b, f = _bare(engine, rig, dts, 1)
+        best_bare, best_face = min(best_bare, b), min(best_face, f)
+        loop, _ = _loop_time(spec, engine, settings, rig)
+        best_loop = min(best_loop, loop)
+    over = _timer_overhead()
+    best_acc, best_total, coast_steps = None, float("inf"), 0
+    for _ in range(max(1, min(n, 3))):
+        acc, loop, _, cs = _phases(spec, engine, settings, rig)
+        if loop < best_total:
+            best_acc, best_total, coast_steps = acc, loop, cs
+    us = 1e6 / steps
+    # phases: their timed windows less the timer's own share of them; loop: the rest of the
+    # plain loop's time (so phases + loop = injected_us)
+    phases = {}
+    calls = {}
+    for name, (sec, k) in best_acc.items():
+        if k:
+            phases[name] = max(sec - k * over, 0.0) * us
+            calls[name] = k
+    phases["loop"] = max(best_loop * us - sum(phases.values()), 0.0)
+    return {
+        "scene": spec.scene, "preset": spec.preset, "engine": engine, "steps": steps, "sim_time": res.sim_time,
+        "outcome": res.outcome, "bare_us": best_bare * us, "face_us": best_face * us,
+        "injected_us": best_loop * us, "ratio": best_loop / best_bare, "face_ratio": best_face / best_bare,
+        "engine_us": best_bare * us, "phases_us": phases, "phase_calls": calls, "timer_us": over * 1e6,
+        "coast_steps": coast_steps,
+    }
+
+
+def format_step_cost(r: dict) -> str:
+    """One readable block of a :func:`measure_step_cost` record."""
+    ph = "  ".join(f"{k} {v:.2f}" for k, v in r["phases_us"].items())
+    return (f"{r['scene']}[{r['preset'] or 'default'}] {r['engine']}: {r['steps']} steps, bare {r['bare_us']:.2f} us, "
+            f"face {r['face_us']:.2f} us, injected {r['injected_us']:.2f} us ({r['ratio']:.2f}x); "
+            f"{r['coast_steps']} steps on the free-flight path\n  phases (us/step): {ph}")
