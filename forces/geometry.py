@@ -28,30 +28,31 @@ def pair_kinematics(ri, rj, ui, uj, wi, wj, Ri, Rj):
     x   = |rj - ri| - Ri - Rj, the surface gap (m, negative when overlapping);
     n   = (rj - ri)/|rj - ri|, unit normal from i to j;
     v_n = -(uj - ui).n, approach speed (m/s, positive while closing);
-    u_t = tangential velocity of j's contact point relative to i's (m/s, 3-tuple), with the
-          contact points at ri + Ri n and rj - Rj n: u_t = g - (g.n) n,
-          g = (uj + wj x (-Rj n)) - (ui + wi x (Ri n)).
+    u_t = the tangential slip that tangential lubrication resists (m/s, 3-tuple): the
+          relative velocity of the two spheres' surfaces at the gap mid-plane, scaled to
+          the contact radius,
+          u_t = kappa [g - (g.n) n],  g = (uj - ui) - (li wi + lj wj) x n,
+          li = Ri + x/2, lj = Rj + x/2, kappa = (Ri + Rj)/|rj - ri|.
+          For the rotating doublet of PHYSICS.md section 5 (spin omega of the line of
+          centres, equal sphere spins xi) |u_t| = 4a (omega - xi) exactly, and u_t = 0 for
+          any rigid rotation of the pair; the bare contact-point velocities would give
+          d omega - 4a xi, i.e. a spurious x omega that shears a rigidly turning pair.
     """
     dx, dy, dz = rj[0] - ri[0], rj[1] - ri[1], rj[2] - ri[2]
     dist = math.sqrt(dx * dx + dy * dy + dz * dz)
     nx, ny, nz = dx / dist, dy / dist, dz / dist
-    # contact point velocities: u + w x (r_c - r)
-    ci = (Ri * nx, Ri * ny, Ri * nz)
-    cj = (-Rj * nx, -Rj * ny, -Rj * nz)
-    vi = (
-        ui[0] + wi[1] * ci[2] - wi[2] * ci[1],
-        ui[1] + wi[2] * ci[0] - wi[0] * ci[2],
-        ui[2] + wi[0] * ci[1] - wi[1] * ci[0],
-    )
-    vj = (
-        uj[0] + wj[1] * cj[2] - wj[2] * cj[1],
-        uj[1] + wj[2] * cj[0] - wj[0] * cj[2],
-        uj[2] + wj[0] * cj[1] - wj[1] * cj[0],
-    )
-    gx, gy, gz = vj[0] - vi[0], vj[1] - vi[1], vj[2] - vi[2]
-    gn = gx * nx + gy * ny + gz * nz
     v_n = -((uj[0] - ui[0]) * nx + (uj[1] - ui[1]) * ny + (uj[2] - ui[2]) * nz)
-    u_t = (gx - gn * nx, gy - gn * ny, gz - gn * nz)
+    half = 0.5 * (dist - Ri - Rj)
+    li, lj = Ri + half, Rj + half
+    sx = li * wi[0] + lj * wj[0]
+    sy = li * wi[1] + lj * wj[1]
+    sz = li * wi[2] + lj * wj[2]
+    gx = (uj[0] - ui[0]) - (sy * nz - sz * ny)
+    gy = (uj[1] - ui[1]) - (sz * nx - sx * nz)
+    gz = (uj[2] - ui[2]) - (sx * ny - sy * nx)
+    gn = gx * nx + gy * ny + gz * nz
+    kap = (Ri + Rj) / dist
+    u_t = (kap * (gx - gn * nx), kap * (gy - gn * ny), kap * (gz - gn * nz))
     return dist - Ri - Rj, (nx, ny, nz), v_n, u_t
 
 
@@ -62,10 +63,9 @@ def pair_kinematics_batch(ri, rj, ui, uj, wi, wj, Ri, Rj):
     n = d / dist[..., None]
     Ri = np.asarray(Ri, dtype=float)[..., None]
     Rj = np.asarray(Rj, dtype=float)[..., None]
-    vi = ui + np.cross(wi, Ri * n)
-    vj = uj + np.cross(wj, -Rj * n)
-    g = vj - vi
+    half = 0.5 * (dist[..., None] - Ri - Rj)
+    g = (uj - ui) - np.cross((Ri + half) * wi + (Rj + half) * wj, n)
     gn = np.sum(g * n, axis=-1)
     v_n = -np.sum((uj - ui) * n, axis=-1)
-    u_t = g - gn[..., None] * n
+    u_t = (Ri + Rj) / dist[..., None] * (g - gn[..., None] * n)
     return dist - Ri[..., 0] - Rj[..., 0], n, v_n, u_t

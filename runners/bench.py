@@ -311,6 +311,28 @@ def section_c(sz: _Sizes, out) -> None:
         a, b = res.get(("pybullet", label)), res.get(("mujoco", label))
         if a and b:
             out(f"  pybullet / mujoco, {label}: {a / b:.2f}x")
+    _phase_breakdown(sz, out)
+
+
+def _phase_breakdown(sz: _Sizes, out) -> None:
+    """Per-phase cost of the injected step on whole runs (runners.step_cost), each beside a
+    bare mj_step loop on the same model and dt sequence."""
+    from runners.step_cost import format_step_cost, measure_step_cost
+    from scenes.catalog import resolve
+
+    cases = [("stokes-cradle", "hmu_cs_tk", {"v_imp": 1.2, "start": "contact"}),
+             ("wet-pair", "fig6.2", {"v_imp": 0.8})]
+    if not sz.smoke:
+        cases += [("oblique-pendulum", "fig6.2", {"theta0": 30.0, "St": 1.0}),
+                  ("newtons-cradle", None, {})]
+    out("  whole runs, per phase (runners/step_cost.py): bare = a plain mj_step loop over the same dt "
+        "sequence; release runs coast in free flight on the fast path")
+    for scene, preset, over in cases:
+        try:
+            r = measure_step_cost(resolve(scene, preset, over), engine="mujoco", n=max(1, sz.repeat))
+            out("  " + format_step_cost(r).replace("\n", "\n  "))
+        except Exception as exc:  # noqa: BLE001
+            out(_err_line(f"{scene} [{preset or 'default'}]", exc))
 
 
 def _loop_time(run, spec, eng, settings):
@@ -444,6 +466,46 @@ def section_e(sz: _Sizes, out) -> None:
             rows.append(["theory (closed form)", theory.outcome, "-", f"{theory.wall_s:.4f}", "-", "0"])
         heads = ["setting", "outcome", "steps", "wall s", "err vs ref"] + (["err vs theory"] if theory is not None else [])
         _table(heads, rows, out)
+    _oblique_accuracy(sz, out)
+
+
+def _oblique_accuracy(sz: _Sizes, out) -> None:
+    """e_n and theta_R of rotating pairs against the theory as the rotation step is refined
+    (the line of centres turns at most ``rotation_step`` rad per step)."""
+    from runners.dt_policy import NumericalSettings
+    from runners.run_loop import run
+    from runners.theory import run_theory
+    from scenes.catalog import resolve
+
+    steps = (0.01, 1e-3) if sz.smoke else (0.01, 3e-3, 1e-3, 3e-4)
+    cases = [("oblique-free", None, {"v_imp": 3.0, "theta0": 60.0})]
+    if not sz.smoke:
+        cases.append(("oblique-pendulum", "fig6.2", {"St": 1.2, "theta0": 45.0, "start": "contact"}))
+    out("  rotating pairs (SRS: the bridge or the strings hold the doublet while it turns): e_n and theta_R "
+        "against the theory as rotation_step is refined (default 0.01 rad)")
+    for scene, preset, over in cases:
+        label = f"{scene} [{preset or 'default'}] {over}"
+        try:
+            spec = resolve(scene, preset, over)
+            th = run_theory(spec).restitution["12"]
+        except Exception as exc:  # noqa: BLE001
+            out(_err_line(label, exc))
+            continue
+        out(f"  {label}: theory e_n {th['e_n']:.4f}, theta_R {th['theta_R_deg']:.2f} deg")
+        rows = []
+        for rs in steps:
+            try:
+                r = run(spec, "mujoco", NumericalSettings(rotation_step=rs))
+                e = r.restitution["12"]
+                rows.append([f"{rs:g}", r.outcome, f"{r.steps}", f"{r.wall_s:.4f}", f"{e['e_n']:.4f}",
+                             f"{(e['e_n'] - th['e_n']) / th['e_n']:+.1%}", f"{e['theta_R_deg']:.2f}",
+                             f"{(e['theta_R_deg'] - th['theta_R_deg']) / th['theta_R_deg']:+.1%}"])
+            except Exception as exc:  # noqa: BLE001
+                rows.append([f"{rs:g}", "ERROR", f"{type(exc).__name__}: {str(exc)[:60]}", "", "", "", "", ""])
+        _table(["rotation_step", "outcome", "steps", "wall s", "e_n", "vs theory", "theta_R deg", "vs theory"], rows, out)
+    out("  theta_R converges to first order in rotation_step for the free bridged pair (the semi-implicit "
+        "Euler drift of a spinning pair shifts the rupture time); on strings the remaining difference is the "
+        "rig's geometry (target pivot at 2R + x0), not the step")
 
 
 # ------------------------------------------------------------------ f

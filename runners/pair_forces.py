@@ -31,9 +31,17 @@ Per step, for every pair of the rig (models from :mod:`runners.pair_model`):
 5. **dry contact** (newtons-cradle): the registry law F(xi, dxi, state) with xi = -x,
    dxi = v_n, explicit, its history state committed only on accepted steps
    (:meth:`PairPhysics.commit`); the hard-sphere law is the rebound impulse at touch;
-6. **tangential lubrication** F_t = -2 pi mu a ln(2a/x_log) u_t (Table 6.1, eq. 5.5 inner
-   term), applied at the contact point, so it exerts the torques R x F on the spheres; also
-   injected by exact decay of u_t with the contact-point inverse mass W_t;
+6. **tangential lubrication** F_t = -2 pi mu a ln(2a/x_log) u_s (Table 6.1, eq. 5.5 inner
+   term), with the slip taken at the gap mid-plane and scaled to the contact radius,
+   u_s = kappa [(u_j - u_i) - (l_i w_i + l_j w_j) x n]_t, l = R + x/2, kappa = (Ri+Rj)/d:
+   for the doublet of PHYSICS.md section 5 this is exactly the theory's 4a (omega - xi),
+   and it vanishes for a rigidly rotating pair (the contact-point velocities would give
+   d omega - 4a xi, a spurious x omega).  The force acts at the mid-plane (torques l n x F
+   on both spheres), so it conserves the pair's angular momentum exactly and only
+   dissipates (power -c_t u_s.g_mid = -c_t (d/4a) |u_s|^2 for equal spheres); it acts out
+   to the separation gap (film end, or the bridge's rupture, as in the theory), and is
+   injected by exact decay of u_s with its inverse mass
+   W = kappa (1/Mi + 1/Mj + l_i^2/Ii + l_j^2/Ij);
 7. **capillary bridge** (oblique-free): the Mikami force out to rupture; inside the film
    solved together with the lubrication (:func:`lub_forced_end_speed`, exact over the
    traversed gap, so a creeping approach creeps at F_c/c); explicit outside it.
@@ -422,14 +430,22 @@ class PairPhysics:
             nx, ny, nz = dx / dist, dy / dist, dz / dist
             v_n = -((uj[0] - ui[0]) * nx + (uj[1] - ui[1]) * ny + (uj[2] - ui[2]) * nz)
             if tang:
+                # slip at the gap mid-plane, scaled to the contact radius (module docstring,
+                # item 6): u_s = kappa [dU - (li wi + lj wj) x n]_t, li = Ri + x/2,
+                # kappa = (Ri + Rj)/d; zero for a rigidly rotating pair, 4a (omega - xi)
+                # for the doublet of PHYSICS.md section 5
                 wi, wj = W[i], W[j]
-                ci0, ci1, ci2 = Ri * nx, Ri * ny, Ri * nz
-                cj0, cj1, cj2 = -Rj * nx, -Rj * ny, -Rj * nz
-                gx = (uj[0] + wj[1] * cj2 - wj[2] * cj1) - (ui[0] + wi[1] * ci2 - wi[2] * ci1)
-                gy = (uj[1] + wj[2] * cj0 - wj[0] * cj2) - (ui[1] + wi[2] * ci0 - wi[0] * ci2)
-                gz = (uj[2] + wj[0] * cj1 - wj[1] * cj0) - (ui[2] + wi[0] * ci1 - wi[1] * ci0)
+                half = 0.5 * (dist - Ri - Rj)
+                li, lj = Ri + half, Rj + half
+                sx = li * wi[0] + lj * wj[0]
+                sy = li * wi[1] + lj * wj[1]
+                sz = li * wi[2] + lj * wj[2]
+                gx = (uj[0] - ui[0]) - (sy * nz - sz * ny)
+                gy = (uj[1] - ui[1]) - (sz * nx - sx * nz)
+                gz = (uj[2] - ui[2]) - (sx * ny - sy * nx)
                 gn = gx * nx + gy * ny + gz * nz
-                u_t = (gx - gn * nx, gy - gn * ny, gz - gn * nz)
+                kap = (Ri + Rj) / dist
+                u_t = (kap * (gx - gn * nx), kap * (gy - gn * ny), kap * (gz - gn * nz))
             else:
                 u_t = None
             app((dist - Ri - Rj, (nx, ny, nz), v_n, u_t))
@@ -813,15 +829,19 @@ class PairPhysics:
                 out[bj] += ax
                 out[bj + 1] += ay
                 out[bj + 2] += az
-            # tangential lubrication at the contact point (inside the film only)
-            if tangential and x < X:
+            # tangential lubrication at the gap mid-plane, out to the separation gap (the
+            # film's end, or the bridge's rupture: the bridge liquid shears too)
+            if tangential and x < pm.x_tangential:
                 ut = math.sqrt(u_t[0] * u_t[0] + u_t[1] * u_t[1] + u_t[2] * u_t[2])
                 if ut > 0.0:
                     xl = pm.x0 if pm.tangential_gap == "frozen" else (x if x > 1e-3 * pm.x_b else 1e-3 * pm.x_b)
                     ct = 2.0 * math.pi * pm.mu * pm.a * math.log(2.0 * pm.a / xl)
-                    Wt = pm.W_t
+                    Ri, Rj = pm.Ri, pm.Rj
+                    li, lj = Ri + 0.5 * x, Rj + 0.5 * x
+                    # inverse mass of the slip u_s under +-P at the mid-plane (module docstring)
+                    Wt = (Ri + Rj) / (Ri + Rj + x) * (pm.inv_mass_sum + li * li / pm.Ii + lj * lj / pm.Ij)
                     Jt = ut * -math.expm1(-ct * Wt * dt) / Wt
-                    s = Jt * inv_dt / ut  # force on j is -s u_t, on i +s u_t
+                    s = Jt * inv_dt / ut  # force on i is +s u_s, on j -s u_s
                     rt.F_t = Jt * inv_dt
                     Fx, Fy, Fz = s * u_t[0], s * u_t[1], s * u_t[2]
                     out[bi] += Fx
@@ -830,17 +850,16 @@ class PairPhysics:
                     out[bj] -= Fx
                     out[bj + 1] -= Fy
                     out[bj + 2] -= Fz
-                    # torques: (Ri n) x F_i on i, (-Rj n) x F_j on j, F_j = -F_i: both (R n) x F_i
-                    Ri, Rj = pm.Ri, pm.Rj
+                    # torques: (li n) x F_i on i, (-lj n) x F_j on j with F_j = -F_i: both (l n) x F_i
                     cx = n[1] * Fz - n[2] * Fy
                     cy = n[2] * Fx - n[0] * Fz
                     cz = n[0] * Fy - n[1] * Fx
-                    out[bi + 3] += Ri * cx
-                    out[bi + 4] += Ri * cy
-                    out[bi + 5] += Ri * cz
-                    out[bj + 3] += Rj * cx
-                    out[bj + 4] += Rj * cy
-                    out[bj + 5] += Rj * cz
+                    out[bi + 3] += li * cx
+                    out[bi + 4] += li * cy
+                    out[bi + 5] += li * cz
+                    out[bj + 3] += lj * cx
+                    out[bj + 4] += lj * cy
+                    out[bj + 5] += lj * cz
         return out
 
     def commit(self) -> None:

@@ -95,11 +95,15 @@ class PairModel:
     x_range: float = 0.0
 
     @property
-    def W_t(self) -> float:
-        """Inverse effective mass of the relative tangential motion of the two contact
-        points under an equal and opposite tangential force at the contact (1/kg):
-        1/Mi + 1/Mj + Ri^2/Ii + Rj^2/Ij (= 7/M for equal solid spheres)."""
-        return 1.0 / self.Mi + 1.0 / self.Mj + self.Ri**2 / self.Ii + self.Rj**2 / self.Ij
+    def inv_mass_sum(self) -> float:
+        """1/Mi + 1/Mj (1/kg), the translational part of the slip's inverse mass."""
+        return 1.0 / self.Mi + 1.0 / self.Mj
+
+    @property
+    def x_tangential(self) -> float:
+        """Gap below which tangential lubrication acts (m): the separation gap x_f (the
+        film's end, or the bridge's rupture in ``oblique-free``)."""
+        return max(self.x_f, self.x_max)
 
 
 def _pair_name(i: int, j: int) -> str:

@@ -83,16 +83,10 @@ KNOWN_DIFFERENCES = {
 _ENGINE_XFAIL: dict = {}  # case id -> (engine, reason)
 _THEORY_XFAIL: dict = {}  # case id -> reason (engine vs theory only, both engines)
 
-_FREE_OBLIQUE_MODEL = (
-    "engine vs theory modelling differences for the free oblique pair with a bridge (both engines agree to "
-    "round-off): (1) tangential lubrication acts only inside the film in the engine "
-    "(runners/pair_forces.py PairPhysics.forces, 'if pm.tangential and x < pm.x_max') but out to the "
-    "bridge rupture in the theory (runners/theory_oblique.py, [open] choice 'F_t acts for every gap below "
-    "x_sep'); (2) the engine's slip is the contact-point velocity d omega - 4a xi, the theory's "
-    "4a (omega - xi) (differ by x omega, x up to the rupture gap 46 um = 0.23 x 4a); (3) the default dt "
-    "under-resolves the rotation during the bridge stretch.  Measured (v_imp 3 m/s, theta0 60 deg, SRS): "
-    "e_n 0.6589 (default dt) vs theory 0.6977 (-5.6 %), theta_R 67.0 vs 84.8 deg; with F_t out to rupture "
-    "(patched copy) e_n 0.6760, and also fine dt (rotation_step 3e-4) e_n 0.6714, theta_R 84.6 deg")
+# - the free oblique pair with a bridge (v_imp 3 m/s, 60 deg, SRS) was 5.6 % off the theory
+#   in e_n: the engine applied tangential lubrication inside the film only and took the
+#   slip at the contact points (d omega - 4a xi); it now takes the theory's mid-plane slip
+#   4a (omega - xi) out to the bridge's rupture (runners/pair_forces.py, item 6).
 
 
 def _case(scene, preset=None, xfail=None, xfail_engine=None, xfail_theory=None, **over):
@@ -136,7 +130,7 @@ EXTRA_CASES = [
     _case("oblique-pendulum", "fig6.2", v_imp=1.0, theta0=20.0, strings=False),  # B oblique
     _case("oblique-free", "fig6.3", v_imp=5.0),  # B, rebound at x0
     _case("oblique-free", "fig6.3", v_imp=5.0, theta0=30.0),  # B oblique
-    _case("oblique-free", None, v_imp=3.0, theta0=60.0, xfail_theory=_FREE_OBLIQUE_MODEL),  # SRS, centrifugal
+    _case("oblique-free", None, v_imp=3.0, theta0=60.0),  # SRS, centrifugal
     _case("stokes-cradle", None, start="release"),
     _case("wet-pair", "fig6.2", v_imp=0.5, start="release"),
     _case("oblique-pendulum", "mmu_x0med_cs_asmall", start="release"),  # round-off spin (regression)

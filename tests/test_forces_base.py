@@ -102,12 +102,15 @@ def test_pair_kinematics_scalar_matches_batch_and_definitions():
     assert x == pytest.approx(np.linalg.norm(rj - ri) - 0.0254)
     assert v_n == pytest.approx(-np.dot(uj - ui, np.array(n)))
     assert abs(np.dot(u_t, n)) < 1e-12
-    # pure doublet spin about z with sphere spins equal gives u_t = 4a (omega - xi) magnitude
+    # a doublet at gap x spinning at omega about z, both spheres at xi: |u_t| = 4a (omega - xi)
+    # exactly (PHYSICS.md section 5), and a rigid rotation (xi = omega) has no slip
     R = 0.0127
     a = R / 2
-    omega, xi = 3.0, 1.0
-    ri = np.array([-(R), 0, 0]); rj = np.array([R, 0, 0])
-    ui = np.array([0, -omega * R, 0]); uj = np.array([0, omega * R, 0])
-    w = np.array([0, 0, xi])
-    _, _, _, u_t = geometry.pair_kinematics(ri, rj, ui, uj, w, w, R, R)
-    assert np.linalg.norm(u_t) == pytest.approx(4 * a * (omega - xi))
+    for x in (0.0, 420e-6):
+        d = 2 * R + x
+        for omega, xi in ((3.0, 1.0), (2.0, 2.0), (0.0, -1.5)):
+            ri = np.array([-d / 2, 0, 0]); rj = np.array([d / 2, 0, 0])
+            ui = np.array([0, -omega * d / 2, 0]); uj = np.array([0, omega * d / 2, 0])
+            w = np.array([0, 0, xi])
+            _, _, _, u_t = geometry.pair_kinematics(ri, rj, ui, uj, w, w, R, R)
+            assert np.linalg.norm(u_t) == pytest.approx(4 * a * abs(omega - xi), abs=1e-15)
