@@ -202,7 +202,9 @@ def _bare_mujoco(rig, dt, n):
 
 
 def _bare_pybullet(rig, dt, n):
-    import pybullet as pb
+    from scenes.pybullet_import import quiet_pybullet
+
+    pb = quiet_pybullet()
 
     from runners.pybullet_stepper import PybulletStepper
 
