@@ -4,7 +4,8 @@
     cradle params SCENE
     cradle run SCENE [--engine theory|mujoco|pybullet|mujoco-native|pybullet-native]
                      [--preset NAME] [--set NAME=VALUE ...] [--json]
-                     [--dt-policy adaptive|fixed] [--dt SECONDS] [--log [PATH.rrd]] [--force]
+                     [--dt-policy adaptive|fixed] [--dt SECONDS] [--numerics NAME=VALUE ...]
+                     [--log [PATH.rrd]] [--force]
     cradle export SCENE --format mjcf [--preset NAME] [--set ...] [-o PATH] [--force]
     cradle inspect PATH.rrd
     cradle demo
@@ -86,12 +87,36 @@ def cmd_params(args) -> int:
     return 0
 
 
+def _numerics(items: list[str] | None) -> dict:
+    """``--numerics NAME=VALUE`` pairs -> NumericalSettings keyword arguments."""
+    import dataclasses
+
+    from runners.dt_policy import NumericalSettings
+
+    fields = {f.name: f for f in dataclasses.fields(NumericalSettings)}
+    tunable = [n for n in fields if n not in ("policy", "dt")]
+    out = {}
+    for item in items or []:
+        if "=" not in item:
+            raise UsageError(f"--numerics {item!r} is not NAME=VALUE (e.g. --numerics rotation_step=1e-3)")
+        name, value = (t.strip() for t in item.split("=", 1))
+        if name not in tunable:
+            raise UsageError(f"unknown numerical setting {name!r}; known: {', '.join(tunable)}")
+        try:
+            number = float(value)
+        except ValueError:
+            raise ParameterError(f"numerical setting {name}={value} is not allowed (not a number)") from None
+        out[name] = int(number) if name == "max_steps" else number
+    return out
+
+
 def _settings(args):
-    if args.dt_policy is None and args.dt is None:
+    extra = _numerics(getattr(args, "numerics", None))
+    if args.dt_policy is None and args.dt is None and not extra:
         return None
     from runners.dt_policy import NumericalSettings
 
-    kwargs = {}
+    kwargs = dict(extra)
     if args.dt_policy is not None:
         kwargs["policy"] = args.dt_policy
     if args.dt is not None:
@@ -246,6 +271,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print exactly one JSON object")
     p.add_argument("--dt-policy", choices=("adaptive", "fixed"), help="time-step policy of rig engines")
     p.add_argument("--dt", type=float, help="time step in s (the fixed step, or the free-flight step of adaptive)")
+    p.add_argument("--numerics", action="append", metavar="NAME=VALUE",
+                   help="a numerical setting of the adaptive policy (runners/dt_policy.py NumericalSettings), "
+                        "e.g. gap_fraction=0.03 (-), rotation_step=1e-3 (rad), contact_steps=100 (-), "
+                        "t_window=0.5 (s); repeatable")
     p.add_argument("--log", nargs="?", const="", metavar="PATH.rrd",
                    help="write a Rerun recording (default logs/<scene>-<engine>-<UTC time>.rrd)")
     p.add_argument("--force", action="store_true", help="allow overwriting an existing log file")

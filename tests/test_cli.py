@@ -87,3 +87,20 @@ def test_unstable_run_exits_3_with_a_diagnostic_and_keeps_its_log(tmp_path, monk
     assert "Traceback" not in out.stderr
     shown = cradle("inspect", str(log))
     assert shown.returncode == 0 and "unstable" in shown.stdout
+
+
+def test_numerics_option_refines_and_rejects_bad_names():
+    """--numerics reaches the dt policy: a finer rotation step takes more steps and moves
+    theta_R of the free bridged SRS collision towards the theory (first-order convergence,
+    runners/bench.py section e); unknown names and out-of-range values exit 2."""
+    base = ("run", "oblique-free", "--set", "v_imp=3", "--set", "theta0=60", "--engine", "mujoco", "--json")
+    coarse = json.loads(cradle(*base).stdout)
+    fine = json.loads(cradle(*base, "--numerics", "rotation_step=1e-3").stdout)
+    theory = json.loads(cradle(*base[:-3], "--json").stdout)
+    assert fine["steps"] > 3 * coarse["steps"]
+    th = theory["restitution"]["12"]["theta_R_deg"]
+    assert abs(fine["restitution"]["12"]["theta_R_deg"] - th) < abs(coarse["restitution"]["12"]["theta_R_deg"] - th)
+    bad = cradle("run", "wet-pair", "--engine", "mujoco", "--numerics", "nope=1")
+    assert bad.returncode == 2 and "unknown numerical setting" in bad.stderr
+    bad = cradle("run", "wet-pair", "--engine", "mujoco", "--numerics", "gap_fraction=2")
+    assert bad.returncode == 2 and "gap_fraction" in bad.stderr
