@@ -15,6 +15,8 @@ Rupture (Lian et al., eq. 1.5, phi = 0): x_rupture = 2a V*^(1/3) = R V*^(1/3).
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -46,3 +48,17 @@ def bridge_force(x, a, sigma, volume_star, contact_angle=0.0, published=False):
 def rupture_distance(a, volume_star):
     """Rupture gap x_rupture = 2a V*^(1/3) (m), Lian et al. (eq. 1.5) with phi = 0."""
     return 2.0 * a * volume_star ** (1.0 / 3.0)
+
+
+def bridge_force_scalar(x, a, sigma, volume_star, contact_angle=0.0, published=False):
+    """:func:`bridge_force` for one gap, in plain floats (the engines' per-step path, where
+    numpy on scalars costs more than the engine step); zero beyond the rupture distance."""
+    if x > 2.0 * a * volume_star ** (1.0 / 3.0):
+        return 0.0
+    lnv = math.log(volume_star)
+    A = -1.1 * volume_star**-0.53
+    B = (-0.34 * lnv - 0.96) * contact_angle * contact_angle - 0.019 * lnv + 0.48
+    C = 0.0042 * lnv + 0.078
+    e = math.exp(A * (x if x > 0.0 else 0.0) / (2.0 * a) + B)
+    prefactor = 4.0 * math.pi * a * sigma if published else 2.0 * math.pi * a * sigma
+    return prefactor * (e + C)

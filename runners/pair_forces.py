@@ -56,6 +56,7 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
+from forces.capillary import bridge_force_scalar
 from forces.geometry import pair_kinematics
 from forces.lubrication import P_ATM
 from forces.rebound import FilmState, next_film_state
@@ -298,19 +299,11 @@ def rebound_gap_of(pm: PairModel, rt: "PairRuntime", v_n: float) -> tuple[float,
 
 def bridge_force(pm: PairModel, x: float) -> float:
     """Capillary attraction F_c (N, positive pulls together), Mikami regression, zero
-    beyond rupture (= :func:`forces.capillary.bridge_force`, scalar)."""
+    beyond rupture: :func:`forces.capillary.bridge_force_scalar` (one kernel for the
+    theory and the engines)."""
     if x > pm.x_rupture:
         return 0.0
-    V, phi = pm.volume_star, pm.contact_angle
-    lnv = math.log(V)
-    A = -1.1 * V**-0.53
-    B = (-0.34 * lnv - 0.96) * phi * phi - 0.019 * lnv + 0.48
-    C = 0.0042 * lnv + 0.078
-    xx = x if x > 0.0 else 0.0
-    e = math.exp(A * xx / (2.0 * pm.a) + B)
-    if pm.published_capillary:
-        return 4.0 * math.pi * pm.a * pm.sigma * e + C
-    return 2.0 * math.pi * pm.a * pm.sigma * (e + C)
+    return bridge_force_scalar(x, pm.a, pm.sigma, pm.volume_star, pm.contact_angle, pm.published_capillary)
 
 
 def kinetic_energy(masses: Sequence[float], inertias: Sequence[float], st) -> float:

@@ -19,9 +19,10 @@ with which parameters (PHYSICS.md sections 2-5):
 
 Centrifugal, Coriolis and string forces are *not* pair physics here: in the engine scenes
 they emerge from the rigid bodies and the strings (PHYSICS.md section 5).  The
-``published_factors`` option of the oblique scenes changes only the capillary prefactor in
-the engine (the sphere-mass factor in the centrifugal/Coriolis terms of the source's
-reduced equations has no engine counterpart: the engine's dynamics are Newton's).
+``published_factors`` option of the oblique scenes is the theory's alone: the run loop
+refuses it (the sphere-mass factor in the centrifugal/Coriolis terms of the source's
+reduced equations has no engine counterpart: the engine's dynamics are Newton's); the
+``published_capillary`` field only serves tests of the capillary kernel.
 
 Everything is plain picklable data; the dry law is kept by name and looked up in
 :data:`forces.dry.DRY_LAWS` by the force code.

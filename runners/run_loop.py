@@ -40,6 +40,7 @@ from runners.pair_forces import PairPhysics, kinetic_energy
 from runners.pair_model import pair_models
 from runners.result import RunResult
 from runners.runlog import NullLog, RunLog
+from scenes.params import ParameterError
 from scenes.rig import Rig
 from scenes.spec import SceneSpec
 
@@ -68,6 +69,13 @@ def run(spec: SceneSpec, engine: str = "mujoco", settings: NumericalSettings | N
     and an optional :class:`runners.runlog.RunLog`.  ``rig`` overrides the rig built from
     the spec (tests: two-ball Newton's cradle, a rotated doublet)."""
     wall0 = time.perf_counter()
+    if spec.get("published_factors"):
+        # the source's factor of 2 sits in the centrifugal and Coriolis terms of its reduced
+        # equations; a rig's rigid bodies follow Newton's laws and cannot carry it, and the
+        # capillary prefactor alone would be neither the source nor first principles
+        raise ParameterError(
+            "parameter published_factors=on is not allowed on a rig engine: it reproduces the source's "
+            "reduced equations, use --engine theory (allowed values here: off)")
     settings = NumericalSettings() if settings is None else settings
     log = NullLog() if log is None else log
     info = engine_info(engine)

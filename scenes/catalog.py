@@ -43,14 +43,14 @@ def _impact(v_imp):
     )
 
 
-def _film(mu, x_b, p_gt):
+def _film(mu, x_b, p_gt, elastohydro=True):
     return (
         _f("mu", mu, "Pa s", "liquid viscosity", 1e-4, 1e4),
         _f("x_b", x_b, "m", "roughness: rebound when the gap reaches x_b", 1e-10, 1e-3),
         _f("p_gt", p_gt, "Pa", "glass-transition pressure of the oil (rebound when the axis pressure reaches it)", 2e5, 1e12),
         _choice("x_gt_form", "exact", "glass-transition gap: exact root of eq. 3.4, or the small-gap form of ch. 6",
                 ("exact", "small_gap")),
-        _bool("elastohydro", True, "use the elastohydrodynamic rebound length x_r (eq. 5.14; needs E and nu)"),
+        _bool("elastohydro", elastohydro, "use the elastohydrodynamic rebound length x_r (eq. 5.14; needs E and nu)"),
         _f("rho_l", 970.0, "kg/m^3", "liquid density (for the gap Reynolds number)", 1.0, 2e4),
         _f("sigma", 0.02, "N/m", "surface tension (for Ca, Ce and the capillary bridge)", 1e-4, 1.0),
     )
@@ -80,7 +80,8 @@ def _check_film(values, x0_names):
     for name in x0_names:
         if values[name] <= values["x_b"]:
             raise ParameterError(
-                f"parameter {name}={values[name]:g} is not allowed: it must be above x_b={values['x_b']:g} m (unit: m)"
+                f"parameters {name}={values[name]:g} m and x_b={values['x_b']:g} m are not allowed together: "
+                f"the film thickness {name} must be above the roughness x_b (unit: m)"
             )
 
 
@@ -152,7 +153,8 @@ OBLIQUE_PENDULUM = SceneDef(
 OBLIQUE_FREE = SceneDef(
     name="oblique-free",
     doc="Free oblique wet collision with a pendular capillary bridge and its rupture, ch. 6.4",
-    params=_spheres("glass", 100e-6) + _impact(0.05) + _film(2.0, 0.2e-6, 20e6) + (
+    # x_r off by default: the source gives no E or nu for its glass beads (Fig. 6.3)
+    params=_spheres("glass", 100e-6) + _impact(0.05) + _film(2.0, 0.2e-6, 20e6, elastohydro=False) + (
         _f("x0", 8e-6, "m", "film thickness at first contact (lubrication acts inside x0 only)", 1e-9, 0.01),
         _f("bridge_volume", 0.1, "-", "dimensionless bridge volume V* = V/R^3", 1e-4, 1.0),
         _f("contact_angle", 0.0, "deg", "liquid contact angle phi in the Mikami regression", 0.0, 60.0),
@@ -224,7 +226,6 @@ OBLIQUE_FREE.presets["fig6.3"] = {
     "sigma": 0.025, "p_gt": 20e6, "bridge_volume": 0.1, "elastohydro": False, "x_gt_form": "small_gap",
 }
 OBLIQUE_FREE.preset_docs["fig6.3"] = "Fig. 6.3: stick region bounded by Ce* = 4.2 and St_n* = 0.11"
-OBLIQUE_FREE.presets["fig6.3"]["elastohydro"] = False
 
 SCENES: dict[str, SceneDef] = {
     s.name: s for s in (NEWTONS_CRADLE, STOKES_CRADLE, WET_PAIR, OBLIQUE_PENDULUM, OBLIQUE_FREE)

@@ -45,9 +45,16 @@ def test_scalar_kernels_equal_the_forces_references():
         assert mine[0] == pytest.approx(ref[0], rel=1e-12) and mine[1] == ref[1]
     fspec = resolve("oblique-free", "fig6.3")
     fm = pair_models(fspec, rig_from_spec(fspec))[0]
+    pub = pair_models(fspec.with_values(published_factors=True), rig_from_spec(fspec))[0]
+    assert pub.published_capillary
     for x in (0.0, 1e-6, 2e-5, 4.6e-5, 5e-5):
         assert pf.bridge_force(fm, x) == pytest.approx(
             float(capillary.bridge_force(x, fm.a, fm.sigma, fm.volume_star, fm.contact_angle)), rel=1e-12, abs=0)
+        # the source's printed prefactor 4 pi a sigma (exp(..) + C): twice the corrected force
+        assert pf.bridge_force(pub, x) == pytest.approx(
+            float(capillary.bridge_force(x, fm.a, fm.sigma, fm.volume_star, fm.contact_angle, published=True)),
+            rel=1e-12, abs=0)
+        assert pf.bridge_force(pub, x) == pytest.approx(2.0 * pf.bridge_force(fm, x), rel=1e-12, abs=0)
 
 
 def test_step_resistance_is_exact_over_the_traversed_gap():
