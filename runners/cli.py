@@ -18,7 +18,6 @@ that goes unstable exits with status 3 and a diagnostic; what it had logged is k
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 from pathlib import Path

@@ -57,7 +57,6 @@ import math
 from typing import Sequence
 
 from forces.capillary import bridge_force_scalar
-from forces.geometry import pair_kinematics
 from forces.lubrication import P_ATM
 from forces.rebound import FilmState, next_film_state
 from runners.pair_model import PairModel

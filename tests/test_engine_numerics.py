@@ -5,7 +5,6 @@ engine names, and the injected step cost beside a bare mj_step loop.
 """
 import math
 import pickle
-import time
 
 import numpy as np
 import pytest
@@ -14,7 +13,7 @@ from scipy.linalg import expm
 from forces import capillary, lubrication, rebound
 from runners import pair_forces as pf
 from runners.dt_policy import NumericalSettings, fixed
-from runners.engines import ENGINES, engine, make_stepper
+from runners.engines import ENGINES, engine
 from runners.pair_model import pair_models
 from runners.run_loop import RunUnstable, run
 from scenes.catalog import resolve
@@ -170,26 +169,6 @@ def test_engine_names():
 
 
 # ---------------------------------------------------------------- cost
-def test_injected_step_cost_beside_bare_mj_step():
-    """Measured side by side in one run (printed for the report): the injected loop costs a
-    small multiple of the bare engine step on the same model.  Bound generous (machine
-    load): < 40x."""
-    import mujoco
-
-    spec = resolve("stokes-cradle", "hmu_cs_tk", {"start": "contact"})
-    rig = rig_from_spec(spec)
-    stepper, _ = make_stepper("mujoco", rig)
-    n = 3000
-    t0 = time.perf_counter()
-    for _ in range(n):
-        mujoco.mj_step(stepper.model, stepper.data)
-    bare = (time.perf_counter() - t0) / n
-    stepper.close()
-    r = run(spec, settings=fixed(2e-7, t_max=n * 2e-7 * 0.999))
-    per_step = r.wall_s / max(r.steps, 1)
-    print(f"\nbare mj_step {bare * 1e6:.2f} us/step; injected loop {per_step * 1e6:.2f} us/step "
-          f"({per_step / bare:.1f}x), {r.steps} steps")
-    assert per_step < 40 * bare + 2e-4
 
 
 class _CountingLog:

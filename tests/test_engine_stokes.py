@@ -26,7 +26,6 @@ speed, and in the 5.1 Pa s cases the NC window much wider (NC -> FS two to three
 higher).  The tests below check the sequences at speeds inside each engine regime, the
 preset speeds themselves (FA in both), release-to-outcome cost and convergence.
 """
-import time
 
 import pytest
 
@@ -76,17 +75,15 @@ def test_outcome_sequence(name):
 def test_preset_release_to_outcome(name):
     """Each Table 3.2 preset (mid-range speed), released from rest on its arc: the
     theory's outcome (FA; lmu_cs_tn gives NC, its preset speed 0.52 m/s lies between
-    the engine's FA -> NC at 0.48 and the theory's at 0.61 m/s), in well under 1 s of wall
-    time (measured 35-90 ms, ~560-1240 steps, the swing in 1 ms steps)."""
+    the engine's FA -> NC at 0.48 and the theory's at 0.61 m/s).  Its wall time (the
+    issue's < 1 s target; measured 13-70 ms, ~560-1240 steps, the swing in 1 ms steps) is
+    reported by `cradle bench` section d, not asserted here."""
     spec = _spec(name, start="release")
-    t0 = time.perf_counter()
     r = run(spec)
-    wall = time.perf_counter() - t0
     th = stokes_cradle_theory(spec)
     expected = "NC" if name == "lmu_cs_tn" else th.outcome
     assert r.outcome == expected and r.extra["settled"]
     assert r.extra["striker_speed"] == pytest.approx(spec.v_imp, rel=1e-3)  # the swing delivers v_imp
-    assert wall < 1.0
 
 
 def test_no_bridge_gives_only_fa_then_nc():

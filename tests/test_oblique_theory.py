@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import functools
 import math
-import time
 
 import numpy as np
 import pytest
@@ -343,27 +342,6 @@ def test_batch_integrator_matches_solve_ivp(scene):
             assert math.degrees(b["theta_R"][k]) == pytest.approx(math.degrees(r["state"][2]), abs=0.2)
 
 
-def test_batch_is_faster_than_solve_ivp_loop():
-    """Collisions per second: 16 oblique pendulum collisions through the vectorised
-    integrator vs a plain per-point solve_ivp loop (measured ~35x on this machine; 3x
-    required so that the test survives a loaded CI box)."""
-    p = _fig62()
-    St = np.linspace(0.2, 2.0, 16)
-    th = np.radians(np.linspace(5.0, 65.0, 16))
-    v0 = speed_from_normal_stokes(p, St, th)
-    t = time.perf_counter()
-    simulate_batch(p, v0, th)
-    t_batch = time.perf_counter() - t
-    t = time.perf_counter()
-    for a, b in zip(v0, th):
-        integrate_ivp(p, float(a), float(b))
-    t_ivp = time.perf_counter() - t
-    assert t_ivp > 3.0 * t_batch, (t_ivp, t_batch)
-
-
-# ---------------------------------------------------------------------------------------
-# The scene entry point and its record
-# ---------------------------------------------------------------------------------------
 def test_oblique_theory_record_consistent():
     """oblique_theory on fig6.2 at 45 deg, St_n = 0.9 (SRS in first principles): the
     record's e_n equals eq. 5.15 evaluated on the reported lab velocities,

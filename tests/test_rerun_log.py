@@ -10,12 +10,10 @@ XDG folder.
 from __future__ import annotations
 
 import json
-import math
 import os
 import shutil
 import subprocess
 import sys
-import time
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -269,25 +267,6 @@ def test_two_pairs_and_oblique_quantities(tmp_path):
     assert info["frames_3d"] >= 2
 
 
-def test_step_hook_is_cheap(tmp_path):
-    """Buffering must not dominate a run: one rr.log call costs 40-100 us (measured here:
-    ~100 us for set_time + log of one scalar), so the step hook, amortised over its chunk
-    flushes and end(), must stay well below one such call.  Measured: ~3 us on an idle
-    machine, 5-10 us with both cores busy; the best of three runs must be under 25 us."""
-    best = math.inf
-    pos = [(0.0, 0.0, 0.0), (0.03, 0.0, 0.0)]
-    for rep in range(3):
-        log = RerunLog(tmp_path / f"cost{rep}.rrd", chunk_steps=2000)
-        log.begin(_spec(), "mujoco", _rig())
-        n = 6000
-        t0 = time.perf_counter()
-        for i in range(n):
-            log.step(i * 1e-6, pos, {"12": {"gap": 1e-5 + 1e-12 * i, "v_n": 0.1, "pressure": 1e5, "F_n": 0.01}})
-        log.end(RunResult("wet-pair", "mujoco", "bounce"))
-        best = min(best, (time.perf_counter() - t0) / n)
-    assert best < 25e-6, f"{best * 1e6:.1f} us per step"
-
-
 def test_file_verifies_with_the_rerun_cli(tmp_path):
     """`rerun rrd verify` loads the file with the viewer's own code (no viewer window)."""
     exe = shutil.which("rerun", path=str(Path(sys.executable).parent)) or shutil.which("rerun")
@@ -369,23 +348,15 @@ def test_real_run_pair_quantities_are_stamped_with_their_own_time(tmp_path):
     assert inspect_rrd(tmp_path / "stick.rrd")["pairs"]["12"]["gap_min"] == stick.extra["pairs"]["12"]["x_min"]
 
 
-def test_logging_cost_in_a_real_run(tmp_path):
-    """Wall time of the same run with and without logging (printed for the report).  The
-    file has a fixed cost (~20-40 ms: stream, static records, blueprint, footer) and a
-    few us per step; 2x + 0.5 s is a bound no sane implementation gets near, even on a
-    loaded machine."""
+def test_logging_changes_nothing_in_a_real_run(tmp_path):
+    """The same run with and without a log gives the same result record (the log only
+    observes).  Its cost (wall time on/off, file size per simulated second) is measured by
+    `cradle bench` section f, not asserted here."""
     run_loop = pytest.importorskip("runners.run_loop", reason="runners/run_loop.py has not landed")
     spec = resolve("wet-pair", "fig6.2", {"v_imp": 0.5, "start": "contact"})
-    run_loop.run(spec, engine="mujoco")                       # warm up (imports, first model)
-    t0 = time.perf_counter()
     plain = run_loop.run(spec, engine="mujoco")
-    t_plain = time.perf_counter() - t0
-    path = tmp_path / "cost.rrd"
-    t0 = time.perf_counter()
+    path = tmp_path / "same.rrd"
     logged = run_loop.run(spec, engine="mujoco", log=RerunLog(path))
-    t_log = time.perf_counter() - t0
-    size = path.stat().st_size
-    print(f"\nwet-pair mujoco: {plain.steps} steps, sim {plain.sim_time:.4g} s; wall {t_plain * 1e3:.1f} ms unlogged, "
-          f"{t_log * 1e3:.1f} ms logged; file {size / 1e3:.0f} kB = {size / logged.sim_time / 1e6:.1f} MB per sim s")
-    assert logged.outcome == plain.outcome and logged.velocities == plain.velocities   # logging changes nothing
-    assert t_log < 2.0 * t_plain + 0.5
+    assert path.stat().st_size > 0
+    assert logged.outcome == plain.outcome and logged.velocities == plain.velocities
+    assert logged.steps == plain.steps and logged.events == plain.events

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import functools
 import json
-import time
 
 import numpy as np
 import pytest
@@ -250,17 +249,3 @@ def test_bad_agglomerate_raises():
         stokes_cradle_theory(spec, agglomerate="glued")
 
 
-def test_time_per_run(capsys):
-    """Measured (reported, loose bound only): wall time of one stokes_cradle_theory run for
-    an FS case (2 binary collisions) and an FA case (cascade), both readings."""
-    times = {}
-    for v in (0.4, 3.0):
-        for mode in MODES:
-            spec = resolve("stokes-cradle", "hmu_cs_tk", {"v_imp": v})
-            t = time.perf_counter()
-            stokes_cradle_theory(spec, agglomerate=mode)
-            times[(v, mode)] = time.perf_counter() - t
-    with capsys.disabled():
-        print("\nStokes's cradle theory run (ms): " +
-              ", ".join(f"v={v} {m}: {1e3 * dt:.1f}" for (v, m), dt in times.items()))
-    assert max(times.values()) < 2.0

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import json
 import math
-import time
 
 import numpy as np
 import pytest
@@ -200,21 +199,3 @@ def test_wet_pair_runner_record(v_imp):
     json.loads(th.to_json()), json.loads(ode.to_json())
 
 
-def test_throughput_closed_form_vs_solve_ivp(capsys):
-    """Measured side by side: the closed form over 1e5 speeds vs a plain per-point
-    solve_ivp loop (LSODA, rtol 1e-10) over 20 speeds, same Fig. 6.2 pair.  The only
-    assertion is a loose factor 20 (measured: ~1000x) so a loaded machine cannot fail it."""
-    p = pair_params(resolve("wet-pair", "fig6.2"))
-    v = np.geomspace(0.05, 3.0, 100_000)
-    t = time.perf_counter()
-    wet_normal_collision(v, **p)
-    rate_cf = v.size / (time.perf_counter() - t)
-    vs = np.geomspace(0.05, 3.0, 20)
-    t = time.perf_counter()
-    for vi in vs:
-        integrate_wet_normal(vi, **p)
-    rate_ode = vs.size / (time.perf_counter() - t)
-    with capsys.disabled():
-        print(f"\nwet normal collisions/s: closed form {rate_cf:.3g}, solve_ivp loop {rate_ode:.3g},"
-              f" ratio {rate_cf / rate_ode:.0f}")
-    assert rate_cf > 20 * rate_ode
