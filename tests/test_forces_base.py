@@ -58,8 +58,10 @@ def test_elastohydrodynamic_gap_scaling():
     assert rebound.elastohydrodynamic_gap(12.0, 6.35e-3, 0.2, 2.03e11, 0.28) / base == pytest.approx(2**0.4)
     assert rebound.elastohydrodynamic_gap(12.0, 2 * 6.35e-3, 0.1, 2.03e11, 0.28) / base == pytest.approx(2**0.6)
     assert rebound.elastohydrodynamic_gap(12.0, 6.35e-3, 0.1, 2 * 2.03e11, 0.28) / base == pytest.approx(2**-0.4)
-    # about 3.6 um for the Fig 6.2 pendulum at 0.1 m/s: below x_gt there, above x_b = 1 um
-    assert 1e-6 < base < 1e-5
+    # by hand (eq. 5.14, ch. 5 form): Theta = 2 (1 - 0.28^2)/(pi 2.03e11) = 2.8902e-12 1/Pa;
+    # 6 pi Theta mu a^1.5 v / sqrt(2) = 2.3391e-14 m^2.5, to the power 2/5 -> 3.5288e-6 m.
+    # The ch. 3 form (3 pi, a factor 0.758) or a lost sqrt(2) (0.871) would fail this.
+    assert base == pytest.approx(3.5288e-6, rel=1e-4)
 
 
 def test_rebound_gap_takes_the_largest():

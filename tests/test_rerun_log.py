@@ -168,7 +168,8 @@ def test_a_file_that_appears_during_the_run_is_not_replaced(tmp_path):
     assert log.path == tmp_path / "race-2.rrd" and inspect_rrd(log.path)["samples"] == 1
 
 
-def test_default_path_is_utc_and_unique(tmp_path):
+def test_default_path_is_utc_and_unique(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # the default folder is ./logs: keep the user's out of it
     now = datetime(2026, 12, 12, 23, 59, 1, tzinfo=timezone.utc)
     p1 = default_log_path("wet-pair", "mujoco", now, directory=tmp_path)
     assert p1 == tmp_path / "wet-pair-mujoco-20261212T235901Z.rrd"
