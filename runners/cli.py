@@ -18,6 +18,7 @@ that goes unstable exits with status 3 and a diagnostic; what it had logged is k
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 from pathlib import Path
@@ -105,6 +106,10 @@ def _numerics(items: list[str] | None) -> dict:
             number = float(value)
         except ValueError:
             raise ParameterError(f"numerical setting {name}={value} is not allowed (not a number)") from None
+        if not math.isfinite(number):
+            raise ParameterError(f"numerical setting {name}={value} is not allowed (not a finite number)")
+        if name == "max_steps" and (number != int(number) or number < 1):
+            raise ParameterError(f"numerical setting max_steps={value} is not allowed: a whole number >= 1")
         out[name] = int(number) if name == "max_steps" else number
     return out
 
@@ -119,9 +124,13 @@ def _settings(args):
     if args.dt_policy is not None:
         kwargs["policy"] = args.dt_policy
     if args.dt is not None:
-        if not (args.dt > 0 and args.dt < 1.0):
-            raise ParameterError(f"option --dt={args.dt!r} is not allowed: expected 0 to 1 s (unit: s)")
-        kwargs["dt"] = args.dt
+        try:
+            dt = float(args.dt)
+        except ValueError:
+            dt = math.nan
+        if not (0.0 < dt < 1.0):
+            raise ParameterError(f"option --dt={args.dt} is not allowed: allowed range 0 to 1 s (exclusive)")
+        kwargs["dt"] = dt
     return NumericalSettings(**kwargs)
 
 
@@ -176,6 +185,9 @@ def summary(result) -> str:
             lines.append(f"  left out     {note}")
     except Exception:  # a summary never fails a run
         pass
+    if result.engine != "theory" and result.extra.get("settled") is False:
+        lines.append(f"  NOT SETTLED  stopped at the time limit t = {result.sim_time:.4g} s: the outcome is the "
+                     "state there (raise --numerics t_window=S)")
     cost = f"  cost         wall {result.wall_s * 1e3:.1f} ms"
     if result.engine == "theory":
         if result.extra.get("n_collisions"):
@@ -219,8 +231,11 @@ def cmd_export(args) -> int:
     path = Path(args.output)
     if path.exists() and not args.force:
         raise UsageError(f"output {path} exists; give --force to overwrite it")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(text)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+    except OSError as exc:
+        raise UsageError(f"output {path}: cannot write it ({exc.strerror or exc})") from None
     print(f"wrote {path}  (open: python -m mujoco.viewer --mjcf {path})")
     return 0
 
@@ -269,7 +284,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--engine", default="theory", help=f"one of {', '.join(ENGINES)} (default theory)")
     p.add_argument("--json", action="store_true", help="print exactly one JSON object")
     p.add_argument("--dt-policy", choices=("adaptive", "fixed"), help="time-step policy of rig engines")
-    p.add_argument("--dt", type=float, help="time step in s (the fixed step, or the free-flight step of adaptive)")
+    p.add_argument("--dt", help="time step in s (the fixed step, or the free-flight step of adaptive)")
     p.add_argument("--numerics", action="append", metavar="NAME=VALUE",
                    help="a numerical setting of the adaptive policy (runners/dt_policy.py NumericalSettings), "
                         "e.g. gap_fraction=0.03 (-), rotation_step=1e-3 (rad), contact_steps=100 (-), "
@@ -306,6 +321,10 @@ def main(argv: list[str] | None = None) -> int:
         return int(args.func(args) or 0)
     except ParameterError as exc:  # includes UsageError
         print(f"cradle: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # a file the user named cannot be read or written
+        where = f": {exc.filename}" if getattr(exc, "filename", None) else ""
+        print(f"cradle: error: {exc.strerror or exc}{where}", file=sys.stderr)
         return 2
     except Exception as exc:  # an unstable run carries its own diagnostic
         if type(exc).__name__ in ("EngineUnstable", "RunUnstable"):

@@ -121,6 +121,14 @@ class NumericalSettings:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
                 raise ParameterError(f"parameter {name}={value!r} is not allowed: expected a finite number > 0")
+        for name in ("t_max", "t_window"):
+            value = getattr(self, name)
+            if value is not None and not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0.0):
+                raise ParameterError(f"parameter {name}={value!r} is not allowed: expected a finite number >= 0 (unit: s) or None")
+        if not (isinstance(self.max_steps, int) and self.max_steps >= 1):
+            raise ParameterError(f"parameter max_steps={self.max_steps!r} is not allowed: expected a whole number >= 1")
+        if not (isinstance(self.beta_stop_deg, (int, float)) and 0.0 < self.beta_stop_deg <= 360.0):
+            raise ParameterError(f"parameter beta_stop_deg={self.beta_stop_deg!r} is not allowed: expected 0 to 360 (unit: deg)")
         if self.gap_fraction >= 1.0:
             raise ParameterError(f"parameter gap_fraction={self.gap_fraction!r} is not allowed: expected 0 to 1 (exclusive)")
 

@@ -196,6 +196,13 @@ class RerunLog(RunLog):
         self._rec = None
         self._closed = False
         self.stats: dict[str, Any] = {"steps": 0, "frames": 0, "events": 0, "chunks": 0}
+        # check the folder now, before a run is computed, so a bad path costs the user nothing
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ParameterError(f"log path {self.path}: cannot create its folder ({exc.strerror or exc})") from None
+        if not os.access(self.path.parent, os.W_OK):
+            raise ParameterError(f"log path {self.path}: its folder {self.path.parent} is not writable")
         # Rerun's first import costs ~0.4 s; pay it here, before a run starts its clock
         import rerun  # noqa: F401
         import rerun.blueprint  # noqa: F401
@@ -210,7 +217,10 @@ class RerunLog(RunLog):
         self._part = _part_path(self.path)
         self.spec, self.engine, self.rig = spec, str(engine), rig
         rec = rr.RecordingStream(APPLICATION_ID, recording_id=os.urandom(16).hex(), send_properties=True)
-        rec.save(self._part)
+        try:
+            rec.save(self._part)
+        except (OSError, RuntimeError) as exc:
+            raise ParameterError(f"log path {self.path}: cannot write there ({exc})") from None
         self._rec = rec
         scene = getattr(spec, "scene", str(spec))
         preset = getattr(spec, "preset", None)

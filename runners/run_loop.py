@@ -55,7 +55,9 @@ class RunUnstable(RuntimeError):
         self.where = where
         self.result = result
         loc = ", ".join(f"{k}={v:.9g}" if isinstance(v, float) else f"{k}={v}" for k, v in where.items())
-        super().__init__(f"{why} ({loc}); try a smaller dt or the adaptive dt policy")
+        cure = ("raise --numerics max_steps or shorten the run" if why.startswith("step limit")
+                else "try a smaller dt or the adaptive dt policy")
+        super().__init__(f"{why} ({loc}); {cure}")
 
 
 def _settle_speed(settings: NumericalSettings, v_ref: float) -> float:
@@ -211,7 +213,9 @@ def run(spec: SceneSpec, engine: str = "mujoco", settings: NumericalSettings | N
     if logging:  # the final state (its gap and speed; the forces of the last step)
         log.step(st.time, st.positions, phys.pair_quantities())
     settled = outcome is not None
-    if outcome is None:
+    if outcome is None and not any(rt.engaged for rt in phys.rt):
+        outcome = "undecided"  # stopped before any pair met: there is no collision to name
+    elif outcome is None:
         outcome = outcomes.outcome_word(scene, phys, kin, st.velocities)
     elif scene == "newtons-cradle":
         outcome = outcomes.outcome_word(scene, phys, kin, st.velocities)

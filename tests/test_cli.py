@@ -104,3 +104,30 @@ def test_numerics_option_refines_and_rejects_bad_names():
     assert bad.returncode == 2 and "unknown numerical setting" in bad.stderr
     bad = cradle("run", "wet-pair", "--engine", "mujoco", "--numerics", "gap_fraction=2")
     assert bad.returncode == 2 and "gap_fraction" in bad.stderr
+
+
+@pytest.mark.parametrize("args,needle", [
+    (("run", "wet-pair", "--log", "{file}/a.rrd"), "cannot create its folder"),
+    (("export", "wet-pair", "-o", "{file}/m.xml"), "cannot write it"),
+    (("run", "wet-pair", "--engine", "mujoco", "--numerics", "max_steps=inf"), "max_steps=inf"),
+    (("run", "wet-pair", "--engine", "mujoco", "--numerics", "t_max=-1"), "t_max=-1"),
+    (("run", "wet-pair", "--engine", "mujoco", "--dt", "abc"), "--dt=abc"),
+    (("run", "oblique-free", "--engine", "mujoco", "--set", "published_factors=on"), "published_factors=on"),
+])
+def test_bad_paths_and_settings_are_one_line_errors(tmp_path, args, needle):
+    """Paths the user names that cannot be written, non-finite or out-of-range numerical
+    settings, and the theory-only published_factors on a rig: exit 2, one line, no run."""
+    a_file = tmp_path / "a_file"
+    a_file.write_text("x")
+    out = cradle(*(arg.replace("{file}", str(a_file)) for arg in args))
+    assert out.returncode == 2, out.stderr
+    assert needle in out.stderr and "Traceback" not in out.stderr
+    assert out.stderr.strip().count("\n") == 0
+
+
+def test_a_run_stopped_before_any_collision_is_undecided():
+    """A time limit before first contact leaves nothing to classify: the outcome says so and
+    the summary flags the run as not settled (instead of a physical-looking 'stick')."""
+    out = cradle("run", "wet-pair", "--engine", "mujoco", "--numerics", "t_max=0.1")
+    assert out.returncode == 0
+    assert "undecided" in out.stdout and "NOT SETTLED" in out.stdout
