@@ -165,7 +165,8 @@ def execute(spec, engine: str, settings=None, log=None):
 def summary(result) -> str:
     """A readable multi-line summary of a RunResult."""
     from runners.scene_numbers import omitted_physics
-    from scenes.catalog import resolve
+    from scenes.catalog import SCENES
+    from scenes.spec import SceneSpec
 
     lines = [f"{result.scene}" + (f" [{result.preset}]" if result.preset else "") + f" on {result.engine}"]
     lines.append(f"  outcome      {result.outcome}")
@@ -178,13 +179,10 @@ def summary(result) -> str:
         lines.append(f"  pair {pair:7s} {items}")
     if result.interactions:
         lines.append(f"  physics on   {', '.join(result.interactions)}")
-    try:
-        spec = resolve(result.scene, None, None).__class__(result.scene, result.params, result.preset,
-                                                          tuple(result.interactions))
+    if result.scene in SCENES:
+        spec = SceneSpec(result.scene, result.params, result.preset, tuple(result.interactions))
         for note in omitted_physics(spec, result.numbers):
             lines.append(f"  left out     {note}")
-    except Exception:  # a summary never fails a run
-        pass
     if result.engine != "theory" and result.extra.get("settled") is False:
         lines.append(f"  NOT SETTLED  stopped at the time limit t = {result.sim_time:.4g} s: the outcome is the "
                      "state there (raise --numerics t_window=S)")
@@ -198,16 +196,30 @@ def summary(result) -> str:
     return "\n".join(lines)
 
 
-def cmd_run(args) -> int:
-    from runners.scene_numbers import attach_numbers
+def _ignored_inputs(args, spec) -> list[str]:
+    """Inputs the user gave that this run does not use (said, never silently dropped)."""
+    notes = []
+    given = _parse_sets(args.set)
+    if args.engine == "theory":
+        if args.dt_policy or args.dt or getattr(args, "numerics", None):
+            notes.append("--dt-policy/--dt/--numerics set the rig engines' time steps; the theory ignores them")
+        for name in ("start", "string_length", "string_stiffness"):
+            if name in given and spec.scene in ("stokes-cradle", "newtons-cradle", "wet-pair"):
+                notes.append(f"parameter {name} shapes the rig; the theory's binary collisions do not use it")
+    if spec.scene == "newtons-cradle" and "e_dry" in given and spec["law"] != "hard":
+        notes.append(f"parameter e_dry is used by law=hard only; law={spec['law']} takes its Table 2.3 coefficients")
+    return notes
 
+
+def cmd_run(args) -> int:
     spec = _resolve(args)
     if args.engine not in ENGINES:
         raise UsageError(f"unknown engine {args.engine!r}; known: {', '.join(ENGINES)}")
     settings = _settings(args)
+    for warning in _ignored_inputs(args, spec):
+        print(f"cradle: warning: {warning}", file=sys.stderr)
     log = _make_log(args, spec)
     result = execute(spec, args.engine, settings, log)
-    attach_numbers(result, spec)
     if args.json:
         print(result.to_json())
     else:

@@ -146,6 +146,8 @@ def restitution(scene: str, phys, st) -> dict:
                 if vin > 1e-3 * u0:
                     rec["e"] = float(-vout / vin)
         else:
-            rec["e_w"] = float(e_w)
+            # a stuck (agglomerated) pair has e_w = 0 by definition, as in the theory; the
+            # residual relative speed of the settled pair is in the velocities
+            rec["e_w"] = float(e_w) if rt.film is SEPARATED else 0.0
         out[pm.name] = rec
     return out
