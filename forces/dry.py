@@ -45,7 +45,7 @@ from typing import Any
 
 from forces.dry_names import DRY_LAW_NAMES
 from forces.materials import MATERIALS
-from scenes.params import ParameterError
+from forces.errors import ParameterError
 
 #: Sphere radius (m) for which Table 2.3 was fitted (ch. 2.3).
 R_TABLE = 0.0127

@@ -21,7 +21,7 @@ import math
 from dataclasses import dataclass
 from typing import Sequence
 
-from scenes.params import ParameterError
+from forces.errors import ParameterError
 
 
 @dataclass(frozen=True)

@@ -48,7 +48,7 @@ def lubrication_integral(x1, x2, x_max):
 
 
 def velocity_change_scale(mu, a, m):
-    """6 pi mu a^2 / m (1/s): converts the integral I into a change of v_n (m/s per unit I)."""
+    """K = 6 pi mu a^2 / m (m/s): converts the integral I into a change of v_n (m/s per unit I)."""
     return 6.0 * np.pi * mu * a**2 / m
 
 

@@ -44,7 +44,7 @@ import numpy as np
 
 from forces.lubrication import P_ATM, lubrication_integral, velocity_change_scale
 from forces.rebound import elastic_parameter, glass_transition_gap
-from scenes.params import ParameterError
+from forces.errors import ParameterError
 
 #: criterion codes returned in :attr:`WetNormalOutcome.criterion`
 CRITERIA = ("none", "glass_transition", "elastohydrodynamic", "roughness")

@@ -87,8 +87,8 @@ class NumericalSettings:
     rebound_tolerance (-): a step that lands more than this fraction of the rebound gap past
       it has jumped through the film: the run stops with a diagnostic (the fixed policy at
       too large a step; the adaptive policy lands within 1e-4).
-    arrest_fraction (-): default threshold |v_n| < fraction * v_imp for "stopped", when the
-      scene has no ``arrest_fraction`` parameter.
+    arrest_fraction (-): default threshold |v_n| < fraction * (the pair's initial v_n) for
+      "stopped", when the scene has no ``arrest_fraction`` parameter.
     beta_stop_deg (deg): a stuck rotating pair is settled as S when it has turned this far.
     """
 

@@ -5,7 +5,7 @@ design points).
 Per step, for every pair of the rig (models from :mod:`runners.pair_model`):
 
 1. **kinematics** (:func:`forces.geometry.pair_kinematics`): gap x, normal n (i -> j),
-   approach speed v_n, tangential contact-point velocity u_t;
+   approach speed v_n, tangential slip u_t at the gap mid-plane (item 6);
 2. **film state** (:meth:`PairPhysics.transitions`): approach -> rebound when the gap
    reaches the rebound gap (largest of x_gt with the *current* v_n, x_r, x_b), rebound ->
    separated at x_f or agglomerated when v_n stops first (see :func:`_lub_stops`), the
@@ -19,9 +19,9 @@ Per step, for every pair of the rig (models from :mod:`runners.pair_model`):
 4. **lubrication** F_L = c(x) v_n, c = 6 pi mu a^2/x (1 - x/x_max)^2 (Kantak & Davis,
    ch. 3.4), injected with the exact exponential decay of the relative velocity over the
    step (:func:`forces.lubrication.exact_decay_force`): stable at any dt.  Two subtleties:
-   c is evaluated at the predicted mid-step gap (second-order accurate in the gap change,
-   where freezing c at the start of the step biases the velocity change by about half the
-   per-step fraction of the gap change), and pairs that share a sphere (the Stokes's cradle
+   the resistance is the one that makes the step's end speed exact over the gap the step
+   actually traverses (:func:`lub_step_resistance`, the closed form of PHYSICS.md section 3;
+   freezing c at the start of the step biases the velocity change to first order), and pairs that share a sphere (the Stokes's cradle
    chain while both films act) are decayed *together*: v' = expm(-A C dt) v with
    A = G M^-1 G^T the pairs' inverse-mass (Delassus) matrix and C = diag(c); per-pair
    decays applied independently overshoot the shared middle sphere (its velocity ends

@@ -75,7 +75,7 @@ class PairModel:
     E: float | None = None  # set only when the elastohydrodynamic criterion is on
     nu: float | None = None
     lubrication: bool = False
-    #: 6 pi mu a^2 / m (1/s): converts the lubrication integral I into a change of v_n
+    #: 6 pi mu a^2 / m (m/s): converts the lubrication integral I into a change of v_n
     K: float = 0.0
     # ---- tangential lubrication
     tangential: bool = False

@@ -307,7 +307,7 @@ def _coast(c: _Coast, st, steps: int):
     Fn_prev, the step length), and the step.  At the first state that fails a condition it
     returns *before* touching anything, and the full loop takes that state as usual; so the
     steps, their lengths and every result are those of the full loop (checked bit for bit
-    by tests/test_engine_numerics.py)."""
+    by tests/test_mujoco_units.py)."""
     phys = c.phys
     stepper = c.stepper
     step, state = stepper.step, stepper.state

@@ -10,13 +10,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-
-class ParameterError(ValueError):
-    """A user-facing input error: the message is one complete line, fit to print as is."""
-
-
-class UsageError(ParameterError):
-    """Unknown scene, preset, engine or option (not a parameter value)."""
+from forces.errors import ParameterError, UsageError  # noqa: F401  (re-exported)
 
 
 @dataclass(frozen=True)

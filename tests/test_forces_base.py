@@ -116,3 +116,23 @@ def test_pair_kinematics_scalar_matches_batch_and_definitions():
             w = np.array([0, 0, xi])
             _, _, _, u_t = geometry.pair_kinematics(ri, rj, ui, uj, w, w, R, R)
             assert np.linalg.norm(u_t) == pytest.approx(4 * a * abs(omega - xi), abs=1e-15)
+
+
+def test_forces_package_imports_no_engine_and_nothing_of_the_project_above_it():
+    """forces/ is pure physics (ARCHITECTURE.md): no MuJoCo, PyBullet or Rerun, and no
+    import of scenes/ or runners/ (data flows one way)."""
+    import ast
+    import pathlib
+
+    root = pathlib.Path(__file__).resolve().parents[1] / "forces"
+    banned = ("mujoco", "pybullet", "rerun", "scenes", "runners")
+    for path in root.glob("*.py"):
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            names = []
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.module:
+                names = [node.module]
+            for name in names:
+                assert name.split(".")[0] not in banned, f"{path.name} imports {name}"
