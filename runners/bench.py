@@ -547,11 +547,20 @@ _FUNCS = {"a": section_a, "b": section_b, "c": section_c, "d": section_d, "e": s
 def main(quick: bool = False, smoke: bool = False, sections=None, out=None) -> int:
     """Run the bench and print its tables.  ``quick``: small sizes (< 60 s in total);
     ``smoke``: tiny sizes (tests); ``sections``: a subset of 'abcdef'; ``out``: a
-    print-like function (default: print, flushed).  Returns 0."""
+    print-like function (default: print, flushed).  Returns 0, or 1 if any measurement
+    failed (its row says ERROR; the bench still runs every other row and section)."""
     os.environ.setdefault("MUJOCO_GL", "egl")
     if out is None:
         def out(line=""):
             print(line, flush=True)
+    failures = []
+    user_out = out
+
+    def out(line=""):  # every failed measurement prints "ERROR" in its row: count them
+        if "ERROR" in line:
+            failures.append(line)
+        user_out(line)
+
     mode = "smoke" if smoke else ("quick" if quick else "full")
     sz = _Sizes(mode)
     chosen = SECTIONS if sections is None else tuple(s for s in SECTIONS if s in sections)
@@ -570,6 +579,9 @@ def main(quick: bool = False, smoke: bool = False, sections=None, out=None) -> i
         out(f"  (section {s}: {time.perf_counter() - t:.1f} s)")
     out("")
     out(f"bench done in {time.perf_counter() - t_all:.1f} s")
+    if failures:
+        user_out(f"bench: {len(failures)} measurement(s) failed (ERROR rows above)")
+        return 1
     return 0
 
 

@@ -21,7 +21,8 @@ def test_bench_smoke_prints_every_section():
 
 
 def test_bench_failed_row_is_reported_and_bench_goes_on(monkeypatch):
-    """A measurement that raises prints an error line for its row; later sections still run."""
+    """A measurement that raises prints an error line for its row; later sections still run;
+    the bench then exits 1 so a broken measurement cannot pass unnoticed."""
     import runners.theory_oblique as to
 
     def boom(*a, **k):
@@ -29,9 +30,9 @@ def test_bench_failed_row_is_reported_and_bench_goes_on(monkeypatch):
 
     monkeypatch.setattr(to, "benchmark_collisions", boom)
     lines = []
-    assert bench.main(smoke=True, sections="bc", out=lines.append) == 0
+    assert bench.main(smoke=True, sections="bc", out=lines.append) == 1
     text = "\n".join(lines)
-    assert "ERROR" in text and "injected failure" in text
+    assert "ERROR" in text and "injected failure" in text and "measurement(s) failed" in text
     assert f"== {bench.TITLES['c']} ==" in text and "us/step" in text
 
 
