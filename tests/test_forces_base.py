@@ -87,8 +87,14 @@ def test_capillary_force_limits():
     A, B, C = capillary.mikami_coefficients(0.1)
     F0 = capillary.bridge_force(0.0, a, sigma, 0.1)
     assert F0 == pytest.approx(2 * math.pi * a * sigma * (math.exp(B) + C))
-    # exp(B) + C is close to 1.8 for V* = 0.1: the force is ~ 2 pi R sigma within 15%
+    # At contact a pendular bridge pulls with about 2 pi R sigma (F* = 2, the small-bridge
+    # limit Mikami's normalisation F = pi R sigma F* is built on); the regression gives
+    # F* = exp(B) + C = 1.76 at V* = 0.1, i.e. 0.88 of it.  The band 0.85-1.15 accepts that
+    # and rejects the printed 4 pi a sigma prefactor (F* = 3.5, ratio 1.76): it is what tells
+    # the corrected kernel from the printed one (PHYSICS.md section 5 [fix]).
     assert F0 / (2 * math.pi * (2 * a) * sigma) == pytest.approx(1.0, abs=0.15)
+    F0_printed = capillary.bridge_force(0.0, a, sigma, 0.1, published=True)
+    assert F0_printed / (2 * math.pi * (2 * a) * sigma) > 1.15
     assert capillary.bridge_force(47e-6, a, sigma, 0.1) == 0.0
     assert capillary.bridge_force(1e-6, a, sigma, 0.1) < F0  # decays with the gap
 

@@ -22,6 +22,39 @@ def test_every_scene_and_preset_resolves_and_pickles(scene, preset):
         assert p.unit and p.doc
 
 
+# Table 3.2 as printed (PHYSICS.md section 4; lmu_ss_tn's x_excess read as 868 um), typed
+# again here so a slip in the catalog's copy is caught: mu, steel, x0_12, x0_23, x_excess (um)
+_TABLE_3_2_PRINTED = {
+    "hmu_cs_tk": (12, "chrome", 412, 10, 1534), "hmu_cs_tn": (12, "chrome", 310, 7, 1138),
+    "hmu_ss_tk": (12, "stainless", 416, 10, 1577), "hmu_ss_tn": (12, "stainless", 313, 7, 1155),
+    "lmu_cs_tk": (5.1, "chrome", 280, 10, 1106), "lmu_cs_tn": (5.1, "chrome", 202, 10, 892),
+    "lmu_ss_tk": (5.1, "stainless", 295, 10, 1105), "lmu_ss_tn": (5.1, "stainless", 219, 10, 868),
+}
+# Table 5.1 (ch. 5.3.1): mu, x0 (um), steel, R (mm)
+_TABLE_5_1_PRINTED = {
+    "lmu_x0med_ss_alarge": (5.12, 270, "stainless", 12.7), "lmu_x0small_ss_alarge": (5.12, 180, "stainless", 12.7),
+    "mmu_x0med_cs_asmall": (12.0, 263, "chrome", 7.9), "mmu_x0large_cs_alarge": (12.0, 418, "chrome", 12.7),
+    "mmu_x0large_ss_alarge": (12.0, 420, "stainless", 12.7), "mmu_x0med_cs_alarge": (12.0, 270, "chrome", 12.7),
+    "mmu_x0med_ss_alarge": (12.0, 270, "stainless", 12.7), "hmu_x0xlarge_ss_alarge": (99.0, 850, "stainless", 12.7),
+}
+
+
+@pytest.mark.parametrize("name", sorted(_TABLE_3_2_PRINTED))
+def test_every_table_3_2_preset_matches_the_printed_row(name):
+    mu, steel, x12, x23, xe = _TABLE_3_2_PRINTED[name]
+    spec = resolve("stokes-cradle", name)
+    assert (spec["mu"], spec["material"], spec["p_gt"]) == (mu, steel, 5.5e8)
+    assert (spec["x0_12"], spec["x0_23"], spec["xf_23"]) == pytest.approx((x12 * 1e-6, x23 * 1e-6, xe * 1e-6), rel=1e-12)
+
+
+@pytest.mark.parametrize("name", sorted(_TABLE_5_1_PRINTED))
+def test_every_table_5_1_preset_matches_the_printed_row(name):
+    mu, x0, steel, R = _TABLE_5_1_PRINTED[name]
+    spec = resolve("oblique-pendulum", name)
+    assert (spec["mu"], spec["material"]) == (mu, steel)
+    assert (spec["x0"], spec["radius"]) == pytest.approx((x0 * 1e-6, R * 1e-3), rel=1e-12)
+
+
 def test_table_3_2_presets_carry_the_source_values():
     spec = resolve("stokes-cradle", "hmu_ss_tk")
     mu, steel, x12, x23, xe, lo, hi = TABLE_3_2["hmu_ss_tk"]
