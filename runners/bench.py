@@ -505,10 +505,11 @@ def _oblique_accuracy(sz: _Sizes, out) -> None:
             except Exception as exc:  # noqa: BLE001
                 rows.append([f"{rs:g}", "ERROR", f"{type(exc).__name__}: {str(exc)[:60]}", "", "", "", "", ""])
         _table(["rotation_step", "outcome", "steps", "wall s", "e_n", "vs theory", "theta_R deg", "vs theory"], rows, out)
-    out("  theta_R converges to the theory's at first order as the turn per step shrinks, on strings as well "
-        "as free (measured on strings: 78.5, 81.3, 86.1 deg at 0.01-1e-3, 3e-4, 1e-4 rad vs the theory's 89.1): "
-        "the error is made while the spinning pair is inside its film, where the integrator's chord drift "
-        "of ~(omega dt)^2 d per step is not small against the micron gap; e_n is insensitive")
+    out("  theta_R converges to the theory's at first order as the turn per step shrinks, free and on strings "
+        "(on strings: 83.3, 84.9, 87.4, 88.4 deg at <=1e-3, 3e-4, 1e-4, 3e-5 rad vs the theory's 89.1; at the "
+        "coarse end the film's sqrt(f x/d) turn limit binds, not rotation_step).  The error is made while the "
+        "spinning pair is inside its film; the chord correction (runners/pair_forces.py, item 6b) halves it; "
+        "e_n is insensitive")
 
 
 # ------------------------------------------------------------------ f

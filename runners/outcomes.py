@@ -112,9 +112,10 @@ def outcome_word(scene: str, phys, kin, velocities=None) -> str:
     return "undecided"
 
 
-def lab_velocities(rig, st) -> dict:
-    """{'sphere_1': [vx, vy, vz], ...} from a BodyState."""
-    return {sp.name: [float(c) for c in u] for sp, u in zip(rig.spheres, st.velocities)}
+def lab_velocities(rig, st, velocities=None) -> dict:
+    """{'sphere_1': [vx, vy, vz], ...} from a BodyState (or the given velocities)."""
+    U = st.velocities if velocities is None else velocities
+    return {sp.name: [float(c) for c in u] for sp, u in zip(rig.spheres, U)}
 
 
 def restitution(scene: str, phys, st) -> dict:

@@ -42,6 +42,13 @@ Per step, for every pair of the rig (models from :mod:`runners.pair_model`):
    to the separation gap (film end, or the bridge's rupture, as in the theory), and is
    injected by exact decay of u_s with its inverse mass
    W = kappa (1/Mi + 1/Mj + l_i^2/Ii + l_j^2/Ij);
+6b. **chord correction** of a spinning pair inside its film
+   (:meth:`PairPhysics._chord_correction`): the engines' semi-implicit Euler moves a
+   turning pair along its chord, a centre-distance growth (u_t dt)^2/(2d) per step that
+   the stiff film never resists; an approach velocity that cancels it is given for one
+   step and taken back (invisible to the film logic and to the reported velocities).
+   It halves the rotation-angle error of sticking-then-separating pairs at the default
+   step;
 7. **capillary bridge** (oblique-free): the Mikami force out to rupture; inside the film
    solved together with the lubrication (:func:`lub_forced_end_speed`, exact over the
    traversed gap, so a creeping approach creeps at F_c/c); explicit outside it.
@@ -320,7 +327,8 @@ class PairRuntime:
     __slots__ = ("film", "engaged", "stuck", "bounced", "n_rebounds", "v_in", "t_in", "n_in", "du_in",
                  "n_out", "du_out", "t_out", "x_reb", "criterion", "dry_state", "dry_pending",
                  "beta", "n_prev", "omega0", "omega", "contact", "x", "v_n", "F_n", "F_t", "F_c",
-                 "p0", "x_min", "v_reb", "g", "v_prev", "Fn_prev", "x_prev", "jump", "rg_v", "rg")
+                 "p0", "x_min", "v_reb", "g", "v_prev", "Fn_prev", "x_prev", "jump", "rg_v", "rg",
+                 "kick", "kick_pending", "kick_n")
 
     def __init__(self, dry_state=()):
         self.film = APPROACH
@@ -358,6 +366,9 @@ class PairRuntime:
         self.x_prev = math.inf
         self.jump = None  # (x before, x after, x_reb) of a step that jumped past the rebound gap
         self.rg_v = None  # rebound_gap(pm, rg_v) = rg, the last one computed (see rebound_gap_of)
+        self.kick = 0.0  # chord-correction approach velocity carried by the bodies (m/s)
+        self.kick_pending = 0.0
+        self.kick_n = (0.0, 0.0, 0.0)
         self.rg = None
 
 
@@ -472,6 +483,8 @@ class PairPhysics:
                 mn = sqrt(mx * mx + my * my + mz * mz)
                 ui, uj = U[pm.i], U[pm.j]
                 v = -((uj[0] - ui[0]) * mx + (uj[1] - ui[1]) * my + (uj[2] - ui[2]) * mz) / mn
+            if tang:
+                v -= rt.kick  # the chord correction's velocity is bookkeeping, not motion
             rt.x_prev = rt.x
             rt.x = x
             rt.v_n = v
@@ -813,6 +826,8 @@ class PairPhysics:
                 if bridge:
                     F -= rt.F_c
             rt.Fn_prev = rt.F_n
+            if tangential:
+                F += self._chord_correction(pm, rt, kin[k], st, x, dt) * inv_dt
             if F:
                 ax, ay, az = F * n[0], F * n[1], F * n[2]
                 out[bi] -= ax
@@ -854,10 +869,57 @@ class PairPhysics:
                     out[bj + 5] += lj * cz
         return out
 
+    def _chord_correction(self, pm, rt, kn, st, x, dt) -> float:
+        """Normal impulse (N s, + repulsive) that keeps a spinning pair's film from seeing the
+        integrator's chord drift.
+
+        The engines' semi-implicit Euler moves a pair that turns at omega along the chord:
+        its centre distance grows by (u_t dt)^2/(2d) per step on top of the motion of its
+        normal velocity.  In free flight that is the centrifugal displacement, right to
+        first order; inside a stiff film it is not resisted (the lubrication acted on the
+        velocity before the move), so it becomes a spurious separation of (c dt/m)/2 times
+        the physical creep (m d omega^2/c per step).  While the pair is in its film we
+        therefore give it the approach velocity chord/dt that cancels the drift, and take it
+        back at the next step (the film logic subtracts it from the measured v_n first), so
+        it moves the gap and nothing else.  Returns the impulse: remove last step's kick,
+        add this step's."""
+        J = pm.m * rt.kick  # take back the previous kick (it was an approach velocity)
+        kick = 0.0
+        if rt.engaged and x < pm.x_max and x > 0.0:
+            n = kn[1]
+            U = st.velocities
+            ui, uj = U[pm.i], U[pm.j]
+            gx, gy, gz = uj[0] - ui[0], uj[1] - ui[1], uj[2] - ui[2]
+            gn = gx * n[0] + gy * n[1] + gz * n[2]
+            ut2 = gx * gx + gy * gy + gz * gz - gn * gn
+            d = x + pm.Ri + pm.Rj
+            kick = 0.5 * ut2 * dt / d
+            J -= pm.m * kick
+            rt.kick_n = n
+        rt.kick_pending = kick
+        return J
+
+    def physical_velocities(self, st) -> list:
+        """The bodies' velocities without the chord corrections they still carry (what a
+        result reports): each pending kick was an approach velocity of its pair along
+        ``kick_n``, shared by the two bodies in inverse proportion to their masses."""
+        U = [list(u) for u in st.velocities]
+        for k, rt in self._tangential:
+            if rt.kick:
+                pm, n = self.models[k], rt.kick_n
+                si, sj = pm.m * rt.kick / pm.Mi, pm.m * rt.kick / pm.Mj
+                for c in range(3):
+                    U[pm.i][c] -= si * n[c]
+                    U[pm.j][c] += sj * n[c]
+        return [tuple(u) for u in U]
+
     def commit(self) -> None:
-        """Accept the step: the dry laws' history states computed for it become current."""
+        """Accept the step: the dry laws' history states computed for it become current,
+        and so do the spinning pairs' chord-correction velocities."""
         for rt in self._dry:
             rt.dry_state = rt.dry_pending
+        for _, rt in self._tangential:
+            rt.kick = rt.kick_pending
 
     def pair_quantities(self) -> dict:
         """Per-pair quantities for :meth:`runners.runlog.RunLog.step` (only when logging)."""

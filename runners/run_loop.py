@@ -407,7 +407,7 @@ def _result(spec, engine, outcome, st, rig, phys, events, steps, wall0, extra) -
     extra.update(striker_speed=u0, pairs=pairs, t_first_contact=rig.meta.get("t_first_contact"))
     return RunResult(
         scene=spec.scene, engine=engine, outcome=outcome, params=dict(spec.values), preset=spec.preset,
-        numbers=numbers, velocities=outcomes.lab_velocities(rig, st),
+        numbers=numbers, velocities=outcomes.lab_velocities(rig, st, phys.physical_velocities(st)),
         restitution=outcomes.restitution(spec.scene, phys, st), events=events,
         interactions=list(spec.interactions), steps=steps, sim_time=st.time,
         wall_s=time.perf_counter() - wall0, extra=extra,

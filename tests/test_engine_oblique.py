@@ -139,3 +139,22 @@ def test_bridge_creep_arrests_where_the_theory_does(engine):
     th = oblique_theory(spec)
     assert r.outcome == th.outcome == "S"
     assert r.extra["pairs"]["12"]["x_min"] == pytest.approx(th.extra["x_end"], rel=0.01)
+
+
+def test_rotation_angle_of_a_free_bridged_pair_converges_to_the_theory():
+    """SRS of the free bridged pair (3 m/s, 60 deg): the doublet turns ~85 deg while the
+    bridge holds it.  theta_R is first order in the turn per step (runners/bench.py section
+    e); refining rotation_step from 0.01 to 1e-3 rad must bring it closer to the theory,
+    to within 3 % (measured -2.4 %, -13 % at the default; e_n within 1 % at both)."""
+    from runners.dt_policy import NumericalSettings
+    from runners.theory import run_theory
+
+    spec = resolve("oblique-free", None, {"v_imp": 3.0, "theta0": 60.0})
+    th = run_theory(spec).restitution["12"]
+    errs = []
+    for rs in (0.01, 1e-3):
+        r = run(spec, "mujoco", NumericalSettings(rotation_step=rs))
+        assert r.outcome == "SRS"
+        assert r.restitution["12"]["e_n"] == pytest.approx(th["e_n"], rel=0.01)
+        errs.append(abs(r.restitution["12"]["theta_R_deg"] / th["theta_R_deg"] - 1.0))
+    assert errs[1] < errs[0] and errs[1] < 0.03
