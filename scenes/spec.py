@@ -13,6 +13,7 @@ from typing import Any, Callable, Mapping
 
 from forces.geometry import reduced_mass, reduced_radius
 from forces.materials import MATERIALS, Material
+from forces.numbers import speed_from_stokes
 from scenes.params import Param, ParameterError, UsageError
 
 
@@ -70,9 +71,8 @@ class SceneSpec:
         """Impact speed v0 (m/s), from ``v_imp`` or from ``St`` (normal Stokes number for
         oblique scenes: St_n = m v0 cos(theta0) / (6 pi mu a^2))."""
         if self.values.get("St") is not None:
-            St = float(self.values["St"])
-            mu = float(self.values["mu"])
-            return St * 6.0 * math.pi * mu * self.a**2 / (self.m * math.cos(self.theta0_rad))
+            v0 = speed_from_stokes(float(self.values["St"]), self.m, float(self.values["mu"]), self.a)
+            return float(v0) / math.cos(self.theta0_rad)
         return float(self.values["v_imp"])
 
     def with_values(self, **changes: Any) -> "SceneSpec":
