@@ -60,7 +60,8 @@ class OptionalBuildExt(build_ext):
 
 def _extension() -> Extension:
     inc = _mujoco_include()
-    sources = [os.path.join(NATIVE, f) for f in ("cradle_kernels.c", "cradle_loop.c", "cradle_mujoco.c", "cradle_module.c")]
+    sources = [os.path.join(NATIVE, f) for f in ("cradle_kernels.c", "cradle_turning.c", "cradle_forces.c", "cradle_loop.c",
+                                                     "cradle_mujoco.c", "cradle_module.c")]
     macros = [("CR_WITH_MUJOCO", "1")] if inc else []
     args = [] if sys.platform == "win32" else ["-O2", "-std=c11", "-ffp-contract=off", "-fno-fast-math"]
     return Extension(

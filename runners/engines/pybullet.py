@@ -119,11 +119,11 @@ class PybulletStepper:
     def read_into(self, buf, p0: int, u0: int, w0: int) -> None:
         """:meth:`state` written into the flat array ``buf`` instead (the compiled loop's
         state buffer: time at 0, positions from ``p0``, velocities from ``u0``, angular
-        velocities from ``w0``, 3 per body), with the same check and cache."""
+        velocities from ``w0``, 3 per body), with the same check, caches and snapshot."""
         cid, po, ve = self.client, self._pos_orn, self._vel
-        pos, P, U, W = [], [], [], []
+        pos, orn, vel, ang, P, U, W = [], [], [], [], [], [], []
         for bid in self.body_ids:
-            p = po(bid, cid)[0]
+            p, o = po(bid, cid)
             v, w = ve(bid, cid)
             if not math.isfinite(p[0] + p[1] + p[2] + v[0] + v[1] + v[2]):
                 raise EngineUnstable(
@@ -131,11 +131,15 @@ class PybulletStepper:
                     f"(rig {self.rig.name!r}): position {p}, velocity {v}; use a smaller dt"
                 )
             pos.append(p)
+            orn.append(o)
+            vel.append(v)
+            ang.append(w)
             P += p
             U += v
             W += w
         self._pos_cache = pos
-        self._orn_spin = None  # set_linear_state then reads them itself
+        self._orn_spin = (orn, ang)
+        self._snap = (pos, orn, vel, ang, self._t)
         n = len(P)
         buf[0] = self._t
         buf[p0:p0 + n] = P

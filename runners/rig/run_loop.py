@@ -171,12 +171,15 @@ def run(spec: SceneSpec, engine: str, settings: NumericalSettings | None = None,
     # first pair engages
     coast = _Coast(phys, policy, stepper, masses, inertias, e_max, t_max, max_steps,
                    (scene, settle_speed, beta_stop, strings)) if inject and not logging else None
-    # the compiled loop takes the quiet steps it covers (phase 1: those _coast takes); Python the rest
+    # the compiled loop takes every quiet iteration (the fast path's too, while this loop
+    # would take it); Python the events, impulses, located steps and the end
+    # (docs/compiled-loop.md)
     from stokes_cradle.runners.engines.native.driver import compiled_loop
 
-    compiled, kernel_used = compiled_loop(kernel, info, phys, policy, stepper, logging=logging, log=log, halves=halves,
-                                          e_max=e_max, t_max=t_max, max_steps=max_steps, scene=scene,
-                                          settle_speed=settle_speed, beta_stop=beta_stop, strings=strings)
+    compiled, kernel_used = compiled_loop(kernel, info, phys, policy, stepper, logging=logging, log=log, events=ev,
+                                          coast=coast, spins=spins, halves=halves, e_max=e_max, t_max=t_max,
+                                          max_steps=max_steps, scene=scene, settle_speed=settle_speed,
+                                          beta_stop=beta_stop, strings=strings)
     if compiled is not None:
         coast = None
     try:

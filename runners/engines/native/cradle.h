@@ -1,7 +1,8 @@
 /* The compiled step loop of stokes-cradle (issue 12): data layout shared by the kernels
- * (cradle_kernels.c), the step kernel (cradle_loop.c), the MuJoCo driver (cradle_mujoco.c)
- * and the Python side (runners/engines/native/layout.py mirrors every struct with ctypes; the
- * loader refuses a library whose CR_LAYOUT or struct sizes differ).
+ * (cradle_kernels.c, cradle_turning.c), the step kernel (cradle_loop.c, cradle_forces.c),
+ * the MuJoCo driver (cradle_mujoco.c) and the Python side (runners/engines/native/layout.py
+ * mirrors every struct with ctypes; the loader refuses a library whose CR_LAYOUT or struct
+ * sizes differ).
  *
  * Everything is SI.  The arithmetic restates the Python loop's expression by expression
  * (same operands, same order, same libm calls, no fused multiply-add: -ffp-contract=off)
@@ -12,10 +13,12 @@
 
 #include <stdint.h>
 
-#define CR_LAYOUT 2          /* bump on any change of the structs below */
+#define CR_LAYOUT 3          /* bump on any change of the structs below */
 #define CR_PI 3.14159265358979323846  /* rounds to math.pi */
 #define CR_MAX_BODIES 8
 #define CR_MAX_PAIRS 8
+#define CR_MAX_GUARDS (3 * CR_MAX_PAIRS)
+#define CR_MAX_CACHE 8       /* coupling matrices of two-film groups kept (PairPhysics._coupled_info) */
 
 /* pair kinds (runners/rig/pair_model.py PairModel.kind) */
 enum { CR_WET = 0, CR_DRY = 1, CR_HARD = 2 };
@@ -27,20 +30,23 @@ enum { CR_ROUGHNESS = 0, CR_GLASS = 1, CR_ELASTO = 2 };
 enum { CR_HERTZ = 0, CR_LSD = 1, CR_KK = 2, CR_LH = 3, CR_WBCE = 4, CR_WBVE = 5, CR_THORNTON = 6 };
 /* scene families for settled() (runners/rig/outcomes.py) */
 enum { CR_HEAD_ON = 0, CR_OBLIQUE = 1 };
+/* event guards (runners/rig/events.py) */
+enum { CR_G_ENTRY = 0, CR_G_REB = 1, CR_G_EXIT = 2, CR_G_ARREST = 3, CR_G_TOUCH = 4, CR_G_RELEASE = 5, CR_G_HARD = 6 };
 
 /* why the driver / the step kernel handed back to Python (cr_run.reason) */
 enum {
-    CR_BUDGET = 0,       /* the step budget is used up (or a log buffer is full) */
-    CR_STATE = 1,        /* the state checks failed (non-finite, runaway energy) */
-    CR_GAP = 2,          /* a wet gap <= 0 (jumped through the film; phase 2: the film path) */
-    CR_EVENT = 3,        /* not a coasted state (a pair near or in its range, a finer step due) */
-    CR_SETTLED = 4,      /* the outcome is settled at this state (phase 2: the film path) */
+    CR_BUDGET = 0,       /* the step budget is used up (or the log buffer is full) */
+    CR_STATE = 1,        /* the state checks failed (non-finite, runaway energy): Python says why */
+    CR_GAP = 2,          /* a wet gap <= 0 (jumped through the film): Python's diagnostic */
+    CR_EVENT = 3,        /* the state changes a film or contact state, or delivers an impulse */
+    CR_SETTLED = 4,      /* the outcome is settled at this state */
     CR_TIME = 5,         /* t >= t_max */
     CR_STEPS = 6,        /* steps >= max_steps */
     CR_UNSTABLE = 7,     /* MuJoCo reset its data in the last step (the state before it is kept) */
-    CR_UNSUPPORTED = 8   /* a case the compiled loop does not take yet (phase 1: a pair has
-                            engaged, its film is Python's): Python takes this state and every
-                            later one */
+    CR_UNSUPPORTED = 8,  /* a state the compiled loop does not take (three or more films sharing spheres,
+                            a turning pair's separation crossing): Python takes this iteration */
+    CR_CROSSED = 9       /* the step would cross an event (G < -1): engine and runtimes restored, Python
+                            retakes the iteration and locates the event (runners/rig/events.py) */
 };
 
 /* one pair's constants: PairModel plus the derived numbers the Python loop uses, computed
@@ -55,20 +61,35 @@ typedef struct {
     double t_contact, x_range, x_tangential, inv_mass_sum;
     double c6;            /* 6 pi mu a^2 (N s), _PI6 * mu * a * a */
     double lp[8];         /* dry law coefficients, layout.py DRY_PARAMS order */
+    /* events.py EventGuards / PairPhysics.touch_band: the dry overlap scale and touch band */
+    double dry_scale, touch_band;
+    /* rotating_frame.TurningPair's constants (tangential pairs) */
+    double tp_Rs, tp_m, tp_Mi, tp_Mj, tp_fi, tp_fj, tp_K, tp_X, tp_x_f;
+    double tp_bA, tp_bB, tp_bC, tp_bpref, tp_x_rup;
+    int32_t tp_bridge, lub_index;  /* lub_index: position in PairPhysics._lub_pairs, -1 if none */
 } cr_pair;
 
-/* one pair's mutable state: the fields of PairRuntime the quiet step reads or writes */
+/* one pair's mutable state: the fields of PairRuntime a step reads or writes.  Every field
+ * is a double (flags 0/1, film and criterion codes), so Python packs it with one slice
+ * assignment (layout.py RT_FIELDS names them in order). */
 typedef struct {
-    int32_t film, engaged, stuck, bounced;
-    int32_t contact, has_v_prev, has_n_prev, crit;
-    double x, x_prev, v_n, v_prev, g, Fn_prev, x_min, x_reb;
+    double film, engaged, stuck, bounced, contact;
+    double has_v_prev, v_prev, has_n_prev, n_prev[3], crit;
+    double x, x_prev, v_n, g, Fn_prev, x_min, x_reb;
     double F_n, F_t, F_c, beta, omega, omega0, v_in;
-    double n_prev[3];
     double dry_state, dry_pending;   /* xi_max of a history law (0 when none) */
-    /* tangential lubrication: the last step's slip record rt.slip = (u_s, J, W, dt), or
-     * none (has_slip 0), and the force on body i of the step (rt.Ft_i) */
-    int32_t has_slip, pad;
-    double slip_us[3], slip_J[3], slip_W, slip_h, Ft_i[3];
+    /* tangential lubrication: the last step's slip record rt.slip = (u_s, J, W, dt), or none,
+     * and the force on body i of the step (rt.Ft_i) */
+    double has_slip, slip_us[3], slip_J[3], slip_W, slip_h, Ft_i[3];
+    /* staggered films (runners/rig/staggered.py): the half-step gaps, lag, J_half along n_half */
+    double has_x_half, x_half, has_x_half_pending, x_half_pending, lag, J_half, has_n_half, n_half[3];
+    /* dry contacts: the law's force acts over the last / this step's half; the released
+     * contact's pending record; the last time the pair was not closing */
+    double dry_on, dry_on_pending, out_pending, has_t_rest, t_rest;
+    /* rotating frame: the last step's external acceleration (a, dt), the crossing of x_f the
+     * last step found (turn, n, u_j - u_i, u_i, u_j, t) */
+    double has_a_ext, a_ext[3], a_ext_h;
+    double has_cross_next, cross_next[14];
 } cr_rt;
 
 /* a pull-only string of the PyBullet stepper (runners/engines/pybullet.py: its forces are
@@ -94,54 +115,97 @@ typedef struct {
     int32_t n_bodies, n_pairs, scene, strings;
     int32_t fixed, coupled, bridged, logging;
     int32_t reason, bad_pair, scaled, log_cap;
-    int32_t log_n, n_strings;
+    int32_t log_n, n_strings, spins, n_lub;
+    /* the free-flight fast path (run_loop._coast / _Coast): on while the loop would still
+     * try it, usable as _Coast.usable */
+    int32_t coast_on, coast_usable, head_on_checked, head_on_valid;
+    int32_t s_hold, n_cache, n_guards, n_rot;
+    int32_t n_set, coasting, has_snap, pad;
+    int32_t set_body[2 * CR_MAX_PAIRS];   /* PyBullet: bodies after_step put back on the arc, in order */
+    int32_t cache_mask[CR_MAX_CACHE];
+    int32_t guard_k[CR_MAX_GUARDS], guard_kind[CR_MAX_GUARDS];
+    int32_t rot[CR_MAX_PAIRS];
     /* dt policy (runners/rig/dt_policy.py NumericalSettings / DtPolicy) */
     double dt_fixed, dt_coarse, gap_fraction, rebound_window, landing_overshoot;
     double film_steps, rotation_step, contact_steps, hard_overlap, dt_min;
-    /* physics (PairPhysics) */
-    double v_ref, v_arrest, arrest_g_tol;
+    /* physics (PairPhysics), events (EventGuards) */
+    double v_ref, v_arrest, arrest_g_tol, ev_tol, rebound_tolerance;
     /* loop constants (run_loop.run) */
     double e_max, t_max, settle_speed, beta_stop;
     int64_t max_steps, steps;
-    double dt_prev;                       /* PairPhysics._dt_prev */
+    double dt_prev, dt_accepted;          /* PairPhysics._dt_prev, _dt_accepted */
     double halves[CR_MAX_BODIES][2];      /* (M/2, I/2) per body */
+    double head_on_A[CR_MAX_PAIRS * CR_MAX_PAIRS];  /* PairPhysics._head_on_A (lub-pair order) */
+    double cache_A[CR_MAX_CACHE][4];
+    double guard_sc[CR_MAX_GUARDS], guard_c[CR_MAX_GUARDS];
     /* MuJoCo stepper (runners/engines/mujoco.py MujocoStepper): units and clock */
     double lu, vu, wu, tu, fu, tqu;
     double t, tm, dt_cur, dtm;            /* _t, _tm, _dt (0 = unset), _dtm */
     double t_expected, dt_failed;         /* of a step that went unstable */
     void *m, *d;                          /* mjModel*, mjData* (from the bindings' _address) */
     void *mj_step;                        /* the wheel's mj_step */
-    /* the pairs and the last state / kinematics / forces */
+    /* the pairs, the state, the state after the step, kinematics, forces */
     cr_pair pair[CR_MAX_PAIRS];
     cr_rt rt[CR_MAX_PAIRS];
-    cr_state st;
-    cr_kin kin[CR_MAX_PAIRS];
+    cr_rt rt_backup[CR_MAX_PAIRS];        /* the runtimes at the start of the iteration */
+    cr_state st, st1;
+    cr_kin kin[CR_MAX_PAIRS], kin1[CR_MAX_PAIRS];
+    double vstar[CR_MAX_PAIRS];           /* the approach speeds the step's forces start from */
     double forces[6 * CR_MAX_BODIES];     /* the flat force list of the step (N, N m) */
     cr_string pb_strings[2 * CR_MAX_BODIES]; /* PyBullet: the strings the stepper applies */
     double applied[6 * CR_MAX_BODIES];    /* PyBullet: forces plus string forces, as PybulletStepper.step */
     double dt;                            /* the step length chosen */
-    double *log_rows;                     /* log_cap rows of CR_LOG_ROW(n_bodies, n_pairs) doubles */
+    double snap_qpos[7 * CR_MAX_BODIES], snap_qvel[6 * CR_MAX_BODIES], snap_tm, snap_t;
+    double backup_dt_prev, backup_dt_accepted;
+    int32_t backup_s_hold, backup_head_on_checked;
+    int32_t log_row, pad2;                /* doubles per log row */
+    double *log_rows;                     /* log_cap rows of log_row doubles */
 } cr_run;
 
-/* a log row: t, positions (3 per body), per pair (x, v_n, F_n, F_t, beta, omega, F_c) */
+/* a log row: t, positions (3 per body), spins (3 per body, if run->spins), then per pair
+ * (x, v_n, F_n, F_t, beta, omega, F_c) */
 #define CR_LOG_PAIR 7
-#define CR_LOG_ROW(nb, np) (1 + 3 * (nb) + CR_LOG_PAIR * (np))
 
 /* ---- kernels (cradle_kernels.c), each the restatement of one Python function */
 double cr_decay_impulse(double c, double v, double m, double dt);
 double cr_lub_integral(double x1, double x2, double X);
 double cr_film_integral(double x1, double x2, double X);
+double cr_signed_integral(double a, double b, double X);
+double cr_staggered_speed(double K, double X, double x, double xs, double u, double dt, double h);
+int cr_step_overshoots(double K, double X, double x, double w, double dt);
+void cr_group2(double mK0, double mK1, double X0, double X1, double x0, double x1, double xs0, double xs1,
+               double u0, double u1, double a00, double a01, double a10, double a11, double dt, double h,
+               double *w);
 double cr_bridge_force(const cr_pair *pm, double x);
 double cr_dry_force(const cr_pair *pm, double xi, double dxi, double state, double *new_state);
+double cr_dry_damping(const cr_pair *pm, double xi);
+double cr_release_overlap(const cr_pair *pm, double state);
 double cr_rebound_gap(const cr_pair *pm, double v_n, int32_t *crit);
 int cr_lub_stops(const cr_pair *pm, double x, double speed, int has_target, double x_target);
 void cr_tangential_lubrication(const cr_pair *pm, cr_rt *rt, double x, const double n[3], const double ut[3],
                                double dt, double inv_dt, double *out, int bi, int bj);
+double cr_film_rate(const cr_pair *pm, double x);
 void cr_kinematics(const cr_run *run, const cr_state *st, cr_kin *kin);
+void cr_coupling_matrix(const cr_run *run, const cr_kin *kin, const int *ks, int P, double *A);
 
-/* ---- the step kernel (cradle_loop.c) and the MuJoCo driver (cradle_mujoco.c) */
-int cr_kernel_begin(cr_run *run);        /* run->st filled: 1 = quiet step prepared (dt, forces), 0 = Python */
-void cr_kernel_commit(cr_run *run);      /* the step was taken: commit the pending states, steps += 1 */
-int cr_mj_advance(cr_run *run, int64_t budget);  /* MuJoCo: quiet steps until Python is needed */
+/* ---- the rotating-frame step (cradle_turning.c) */
+void cr_tp_advance(const cr_pair *pm, double x0, double v0, double L2_0, double L2_m, double a_n, double h,
+                   double *out4);
+void cr_tp_step(const cr_pair *pm, cr_rt *rt, const double *const s0[4], const double *const s1[4], double x0,
+                const double n0[3], double v0, double dt, int separating, double *out12, double *v1,
+                double *g_mid, double *cross14, int *crossed);
+
+/* ---- the step kernel (cradle_loop.c, cradle_forces.c) and the MuJoCo driver (cradle_mujoco.c) */
+int cr_kernel_begin(cr_run *run);        /* run->st filled: 1 = step prepared (dt, forces), 0 = Python */
+int cr_kernel_after(cr_run *run);        /* run->st1 filled: 1 = step accepted (committed), 0 = crossed */
+void cr_kernel_restore(cr_run *run);     /* the runtimes back to the start of the iteration */
+int cr_mj_advance(cr_run *run, int64_t budget);  /* MuJoCo: steps until Python is needed */
+/* cradle_forces.c: the pieces of one iteration */
+void cr_half_step_lags(cr_run *run, const cr_kin *kin, int pending, double *lags);
+int cr_forces(cr_run *run, double dt);   /* PairPhysics.forces_flat (no impulses): 0 = not supported */
+double cr_choose(const cr_run *run, const cr_kin *kin);
+void cr_guards_start(cr_run *run, const cr_kin *kin);
+double cr_guards_value(cr_run *run, const cr_kin *kin1);
+void cr_after_step(cr_run *run);         /* RotatingPairs.after_step on run->st -> run->st1 */
 
 #endif

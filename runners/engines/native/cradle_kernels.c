@@ -1,12 +1,17 @@
 /* Pair-physics kernels of the compiled loop: each function restates one function of the
  * Python loop with the same arithmetic (docs/compiled-loop.md; tests/test_native_kernels.py
- * checks every one against its Python reference).  SI units throughout.  The step kernel
- * of phase 1 uses only the kinematics; the others are the pair physics that phase 2's film
- * path keeps (the exact-decay lubrication and the coupled decay of before wt-i9a's
- * staggered films are in the history of this file, commit b03c989).
+ * checks every one against its Python reference).  SI units throughout.
  *
  *   cr_decay_impulse         runners/rig/lubrication.py decay_impulse
  *   cr_lub_integral          runners/rig/lubrication.py lub_integral / film_integral
+ *   cr_signed_integral       runners/rig/lubrication.py signed_integral
+ *   cr_staggered_speed       runners/rig/lubrication.py staggered_speed
+ *   cr_step_overshoots       runners/rig/lubrication.py step_overshoots
+ *   cr_group2                runners/rig/lubrication.py _group2
+ *   cr_coupling_matrix       runners/rig/lubrication.py coupling_matrix
+ *   cr_dry_damping           forces/dry.py DryLaw.damping
+ *   cr_release_overlap       forces/dry.py DryLaw.release_overlap
+ *   cr_film_rate             runners/rig/rotating_frame.py film_rate
  *   cr_bridge_force          runners/rig/capillary.py bridge_force (forces/capillary.py
  *                            bridge_force_scalar)
  *   cr_dry_force             forces/dry.py DryLaw.force of the seven laws
@@ -151,7 +156,7 @@ void cr_tangential_lubrication(const cr_pair *pm, cr_rt *rt, double x, const dou
                                double dt, double inv_dt, double *out, int bi, int bj) {
     double xl, ct, Ri, Rj, li, lj, Wt, z, e1, Jx, Jy, Jz, Fx, Fy, Fz, cx, cy, cz;
     if (x >= pm->x_tangential) {
-        rt->has_slip = 0;
+        rt->has_slip = 0.0;
         rt->Ft_i[0] = rt->Ft_i[1] = rt->Ft_i[2] = 0.0;
         return;
     }
@@ -167,7 +172,7 @@ void cr_tangential_lubrication(const cr_pair *pm, cr_rt *rt, double x, const dou
     Jx = e1 * u_t[0];
     Jy = e1 * u_t[1];
     Jz = e1 * u_t[2];
-    if (rt->has_slip) { /* the drive of the slip over the last step: its change less our impulse */
+    if (rt->has_slip != 0.0) { /* the drive of the slip over the last step: its change less our impulse */
         const double *us0 = rt->slip_us, *J0 = rt->slip_J;
         double W0 = rt->slip_W, h0 = rt->slip_h;
         double q = ct * dt * dt * (z > 1e-4 ? (expm1(-z) + z) / (z * z) : 0.5 - z / 6.0) / h0;
@@ -177,7 +182,7 @@ void cr_tangential_lubrication(const cr_pair *pm, cr_rt *rt, double x, const dou
         Jy += q * (Dy - Dn * n[1]);
         Jz += q * (Dz - Dn * n[2]);
     }
-    rt->has_slip = 1;
+    rt->has_slip = 1.0;
     rt->slip_us[0] = u_t[0];
     rt->slip_us[1] = u_t[1];
     rt->slip_us[2] = u_t[2];
@@ -240,4 +245,181 @@ void cr_kinematics(const cr_run *run, const cr_state *st, cr_kin *kin) {
         kn->n[1] = ny;
         kn->n[2] = nz;
     }
+}
+
+/* F(b) - F(a), F the antiderivative of (1 - x/X)^2/x held constant beyond X (log1p form) */
+double cr_signed_integral(double a, double b, double X) {
+    double d;
+    if (a >= X) a = X;
+    if (b >= X) b = X;
+    d = b - a;
+    if (d == 0.0) return 0.0;
+    return log1p(d / a) - 2.0 * d / X + d * (a + b) / (2.0 * X * X);
+}
+
+/* The half-step speed w of one pair: w = u - K [F(xs) - F(x - h w dt)] (safeguarded Newton) */
+double cr_staggered_speed(double K, double X, double x, double xs, double u, double dt, double h) {
+    double hdt = h * dt, xs_c = xs < X ? xs : X, X2 = 2.0 * X * X, wmax = x / hdt, lo = -INFINITY, hi = wmax;
+    double xc = x < X ? x : X, d0 = xs_c - xc, w0, xm, w, tol;
+    int it;
+    w0 = d0 != 0.0 ? u - K * (log1p(d0 / xc) - 2.0 * d0 / X + d0 * (xs_c + xc) / X2) : u;
+    xm = x - 0.5 * w0 * hdt;
+    if (0.0 < xm && xm < X) {
+        double f = 1.0 - xm / X;
+        w = w0 / (1.0 + K * hdt * f * f / xm);
+    } else {
+        w = w0;
+    }
+    if (!(w < wmax)) w = w0 < wmax ? 0.5 * ((0.0 > w0 ? 0.0 : w0) + wmax) : 0.5 * wmax;
+    tol = 1e-13 * (fabs(u) + fabs(w0) + 1e-300);
+    for (it = 0; it < 100; it++) {
+        double xe = x - w * hdt, xe_c, d, r, w_new;
+        if (xe <= 0.0) {
+            hi = w;
+            w = lo > -INFINITY ? 0.5 * (lo + hi) : hi - 1.0 - fabs(hi);
+            continue;
+        }
+        xe_c = xe < X ? xe : X;
+        d = xs_c - xe_c;
+        r = w - u + (d != 0.0 ? K * (log1p(d / xe_c) - 2.0 * d / X + d * (xs_c + xe_c) / X2) : 0.0);
+        if (r > 0.0) {
+            hi = w;
+            if (w - r > lo) lo = w - r;
+        } else if (r < 0.0) {
+            lo = w;
+        } else {
+            return w;
+        }
+        if (xe < X) {
+            double f = 1.0 - xe / X;
+            w_new = w - r / (1.0 + K * hdt * f * f / xe);
+        } else {
+            w_new = w - r;
+        }
+        if (!(lo <= w_new && w_new <= hi)) w_new = 0.5 * (lo + hi);
+        if (fabs(w_new - w) <= tol) return w_new;
+        w = w_new;
+    }
+    return w;
+}
+
+/* Would the staggered step carry the pair past the point where its lubrication stops it? */
+int cr_step_overshoots(double K, double X, double x, double w, double dt) {
+    double x1 = x - w * dt, v1;
+    if (x1 <= 0.0) return 1;
+    if (w == 0.0) return 0;
+    v1 = w - K * cr_signed_integral(x1, x - 0.5 * w * dt, X);
+    return v1 * w < 0.0;
+}
+
+/* staggered_group for two pairs (Newton on the 2x2 residual, damped): w[0], w[1] */
+void cr_group2(double mK0, double mK1, double X0, double X1, double x0, double x1, double xs0, double xs1,
+               double u0, double u1, double a00, double a01, double a10, double a11, double dt, double h,
+               double *w) {
+    double hdt = h * dt, w0, w1, c0, c1, Y0, Y1, tol;
+    int it;
+    w0 = cr_staggered_speed(mK0 * a00, X0, x0, xs0, u0, dt, h);
+    w1 = cr_staggered_speed(mK1 * a11, X1, x1, xs1, u1, dt, h);
+    c0 = xs0 < X0 ? xs0 : X0;
+    c1 = xs1 < X1 ? xs1 : X1;
+    Y0 = 2.0 * X0 * X0;
+    Y1 = 2.0 * X1 * X1;
+    tol = 1e-13 * (fabs(u0) + fabs(u1) + fabs(w0) + fabs(w1) + 1e-300);
+    for (it = 0; it < 100; it++) {
+        double e0 = x0 - w0 * hdt, e1 = x1 - w1 * hdt, q0, q1, d0, d1, J0, J1, r0, r1, D0, D1;
+        double j11, j12, j21, j22, det, s0, s1, lam;
+        q0 = e0 < X0 ? e0 : X0;
+        q1 = e1 < X1 ? e1 : X1;
+        d0 = c0 - q0;
+        d1 = c1 - q1;
+        J0 = d0 != 0.0 ? mK0 * (log1p(d0 / q0) - 2.0 * d0 / X0 + d0 * (c0 + q0) / Y0) : 0.0;
+        J1 = d1 != 0.0 ? mK1 * (log1p(d1 / q1) - 2.0 * d1 / X1 + d1 * (c1 + q1) / Y1) : 0.0;
+        r0 = w0 - u0 + a00 * J0 + a01 * J1;
+        r1 = w1 - u1 + a10 * J0 + a11 * J1;
+        if (e0 < X0) {
+            double f = 1.0 - e0 / X0;
+            D0 = mK0 * hdt * f * f / e0;
+        } else {
+            D0 = 0.0;
+        }
+        if (e1 < X1) {
+            double f = 1.0 - e1 / X1;
+            D1 = mK1 * hdt * f * f / e1;
+        } else {
+            D1 = 0.0;
+        }
+        j11 = 1.0 + a00 * D0;
+        j12 = a01 * D1;
+        j21 = a10 * D0;
+        j22 = 1.0 + a11 * D1;
+        det = j11 * j22 - j12 * j21;
+        s0 = -(j22 * r0 - j12 * r1) / det;
+        s1 = -(-j21 * r0 + j11 * r1) / det;
+        lam = 1.0;
+        while (x0 - (w0 + lam * s0) * hdt <= 0.0 || x1 - (w1 + lam * s1) * hdt <= 0.0) lam *= 0.5;
+        w0 += lam * s0;
+        w1 += lam * s1;
+        if ((fabs(s0) + fabs(s1)) * lam <= tol) break;
+    }
+    w[0] = w0;
+    w[1] = w1;
+}
+
+/* A_pq = sum over shared bodies of (G_pb . G_qb)/M_b for the pairs ks[0..P) (A[a * P + b]) */
+void cr_coupling_matrix(const cr_run *run, const cr_kin *kin, const int *ks, int P, double *A) {
+    int a, b;
+    for (a = 0; a < P; a++) {
+        const cr_pair *pp = &run->pair[ks[a]];
+        const double *npv = kin[ks[a]].n;
+        for (b = 0; b < P; b++) {
+            const cr_pair *pq = &run->pair[ks[b]];
+            const double *nq = kin[ks[b]].n;
+            int body[2] = {pp->i, pp->j}, body2[2] = {pq->i, pq->j}, u, w;
+            double sp[2] = {1.0, -1.0}, Mp[2] = {pp->Mi, pp->Mj}, sq[2] = {1.0, -1.0}, s = 0.0;
+            for (u = 0; u < 2; u++)
+                for (w = 0; w < 2; w++)
+                    if (body[u] == body2[w]) s += sp[u] * sq[w] / Mp[u];
+            A[a * P + b] = s * (npv[0] * nq[0] + npv[1] * nq[1] + npv[2] * nq[2]);
+        }
+    }
+}
+
+/* dF/d(dxi) of the dry laws (N s/m) */
+double cr_dry_damping(const cr_pair *pm, double xi) {
+    switch (pm->law) {
+    case CR_LSD:
+    case CR_LH:
+        return pm->lp[1];
+    case CR_KK:
+        return xi > 0.0 ? pm->lp[1] * sqrt(xi) : 0.0;
+    }
+    return 0.0;
+}
+
+/* The overlap below which the unloading force is zero (m): 0, xi0 (Walton-Braun), xi_p (Thornton) */
+double cr_release_overlap(const cr_pair *pm, double xm) {
+    const double *p = pm->lp;
+    if (pm->law == CR_WBCE || pm->law == CR_WBVE) {
+        double kU;
+        if (xm <= 0.0) return 0.0;
+        kU = pm->law == CR_WBCE ? p[1] : p[0] + p[1] * p[0] * xm;
+        return xm * (1.0 - p[0] / kU);
+    }
+    if (pm->law == CR_THORNTON) {
+        double k = p[0], xi_y = p[1], F_y = p[2], k_p = p[3], Fm;
+        if (!(xm > 0.0)) return 0.0;
+        if (xm <= xi_y) return 0.0;
+        Fm = F_y + k_p * (xm - xi_y);
+        return xm - pow(Fm / k, 2.0 / 3.0);
+    }
+    return 0.0;
+}
+
+/* k(x) = K (1 - x/x_max)^2/x (1/s), zero outside the film */
+double cr_film_rate(const cr_pair *pm, double x) {
+    double X = pm->x_max, f;
+    if (x >= X || !pm->lubrication) return 0.0;
+    if (x <= 0.0) return INFINITY;
+    f = 1.0 - x / X;
+    return pm->K * f * f / x;
 }

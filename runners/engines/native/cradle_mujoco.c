@@ -1,9 +1,14 @@
 /* The MuJoCo driver of the compiled loop (issue 12; docs/compiled-loop.md).
  *
- * cr_mj_advance: read qpos/qvel (MujocoStepper.state), the step kernel (cradle_loop.c),
- * write xfrc_applied (push_flat), set the timestep and call the wheel's mj_step
- * (MujocoStepper.step, with its reset detector), commit, until Python is needed or the step
- * budget (or the log buffer) is used up.  Only public mjModel/mjData fields of the headers
+ * cr_mj_advance: the step kernel at the current state (cradle_loop.c), a snapshot of
+ * qpos/qvel/time when the step may be rejected (MujocoStepper.snapshot), write xfrc_applied
+ * (push_flat), set the timestep and call the wheel's mj_step (MujocoStepper.step, with its
+ * reset detector), read qpos/qvel (MujocoStepper.state), the kernel after the step (the
+ * turning pairs' rotating frame, the event guards: a crossed event restores the snapshot,
+ * MujocoStepper.restore, and hands back), the turning pairs' bodies written back
+ * (set_linear_state), until Python is needed or the step budget (or the log buffer) is
+ * used up.  The state the loop carries is the kernel's (SI, with the rotating-frame
+ * corrections as computed), as the Python loop carries after_step's, never re-read.  Only public mjModel/mjData fields of the headers
  * the library is built against are touched; the loader checks the version and probes the
  * layout of every run's model (runners/engines/native/loader.py).  Built without the
  * headers, cr_mj_advance only says CR_UNSUPPORTED.
@@ -20,11 +25,10 @@
 #ifdef CR_WITH_MUJOCO
 typedef void (*mj_step_fn)(const mjModel *, mjData *);
 
-/* MujocoStepper.state into run->st */
-static void mj_read_state(cr_run *run) {
+/* MujocoStepper.state into st */
+static void mj_read_state(cr_run *run, cr_state *st) {
     const mjData *d = (const mjData *)run->d;
     const double *qp = d->qpos, *qv = d->qvel;
-    cr_state *st = &run->st;
     int b;
     st->t = run->t;
     for (b = 0; b < run->n_bodies; b++) {
@@ -97,16 +101,58 @@ static int mj_push_step(cr_run *run) {
     return 1;
 }
 
+/* MujocoStepper.snapshot / restore: qpos, qvel, model time and SI time */
+static void mj_snapshot(cr_run *run) {
+    const mjData *d = (const mjData *)run->d;
+    memcpy(run->snap_qpos, d->qpos, sizeof(double) * 7 * run->n_bodies);
+    memcpy(run->snap_qvel, d->qvel, sizeof(double) * 6 * run->n_bodies);
+    run->snap_tm = run->tm;
+    run->snap_t = run->t;
+}
+
+static void mj_restore(cr_run *run) {
+    mjData *d = (mjData *)run->d;
+    memcpy(d->qpos, run->snap_qpos, sizeof(double) * 7 * run->n_bodies);
+    memcpy(d->qvel, run->snap_qvel, sizeof(double) * 6 * run->n_bodies);
+    d->time = run->snap_tm;
+    run->tm = run->snap_tm;
+    run->t = run->snap_t;
+}
+
+/* MujocoStepper.set_linear_state of the bodies the rotating frame put back on the arc */
+static void mj_set_bodies(cr_run *run) {
+    mjData *d = (mjData *)run->d;
+    int s;
+    for (s = 0; s < run->n_set; s++) {
+        int b = run->set_body[s], c;
+        double *qp = d->qpos + 7 * b, *qv = d->qvel + 6 * b;
+        for (c = 0; c < 3; c++) {
+            if (run->scaled) {
+                qp[c] = run->st.pos[b][c] / run->lu;
+                qv[c] = run->st.vel[b][c] / run->vu;
+            } else {
+                qp[c] = run->st.pos[b][c];
+                qv[c] = run->st.vel[b][c];
+            }
+        }
+    }
+}
+
 int cr_mj_advance(cr_run *run, int64_t budget) {
     int64_t n = 0;
     while (n < budget) {
-        mj_read_state(run);
         if (!cr_kernel_begin(run)) return (int)n;
+        if (run->n_guards) mj_snapshot(run);
         if (!mj_push_step(run)) {
             run->reason = CR_UNSTABLE;
             return (int)n;
         }
-        cr_kernel_commit(run);
+        mj_read_state(run, &run->st1);
+        if (!cr_kernel_after(run)) {
+            mj_restore(run);
+            return (int)n;
+        }
+        if (run->n_set) mj_set_bodies(run);
         n++;
         if (run->logging && run->log_n >= run->log_cap) break;
     }

@@ -1,27 +1,34 @@
 """The compiled loop's face to the run loop (issue 12; docs/compiled-loop.md).
 
 :class:`CompiledLoop` holds one run in the C layout (:mod:`.layout`) and advances it by
-*quiet steps* - steps at states where the Python loop would do nothing but bookkeeping and
-one step (phase 1: the states of the loop's free-flight fast path, ``run_loop._coast``) -
-until it needs Python: then it hands back the state at which the Python loop takes the
-iteration with its own code (films, events, the end of the run, failures), and is called
-again; once a pair has engaged it steps aside for good.  The run's pair runtimes, the
-stepper's clock and ``PairPhysics._dt_prev`` are copied into C on entry and back on
-return, so everything outside looks exactly as if the Python loop had taken those steps.
+*quiet steps* - every step at which the Python loop would change no film or contact state,
+deliver no impulse, fire no event and not stop: the free-flight fast path while the loop
+would take it, the films (staggered lubrication, films sharing a sphere solved together),
+the dry contacts between their touch and separation, the turning pairs advanced in their
+rotating frame, the event guards of every step (a step that would cross an event is undone
+and handed back, so that Python locates it), the settled test, the dt policy and the log
+rows - until it needs Python: then it hands back the state at which the Python loop takes
+the iteration with its own code (events, impulses, the end of the run, failures), and is
+called again at the next iteration.  The run's pair runtimes, ``PairPhysics``' step
+bookkeeping and the stepper's clock are copied into C on entry and back on return, so
+everything outside looks exactly as if the Python loop had taken those steps.
 
 - MuJoCo: ``cr_mj_advance`` steps the engine from C (the wheel's ``mj_step`` on the
   bindings' ``mjModel``/``mjData``), no Python per step;
 - PyBullet (no C API to step from C): Python reads the state and steps the engine, the C
-  kernel does the pair physics of the step (``cr_kernel_begin`` / ``cr_kernel_commit``).
+  kernel does the pair physics of the step (``cr_kernel_begin`` / ``cr_kernel_after``).
 """
 from __future__ import annotations
 
 import ctypes as C
+from itertools import chain
 
 from stokes_cradle.runners.engines.native import layout, loader
 from stokes_cradle.runners.engines.stepper import BodyState
 
 _OBLIQUE = ("oblique-pendulum", "oblique-free")
+#: log rows buffered in C between flushes
+LOG_CAP = 4096
 
 
 def availability(backend: str, native: bool) -> tuple[bool, str]:
@@ -34,16 +41,17 @@ def availability(backend: str, native: bool) -> tuple[bool, str]:
 
 
 class CompiledLoop:
-    """One run's compiled quiet-step path (module docstring).  ``phys``: the run's
-    PairPhysics; ``policy``: its DtPolicy; ``stepper``: the engine; the rest are the run
+    """One run's compiled path (module docstring).  ``phys``: the run's PairPhysics;
+    ``policy``: its DtPolicy; ``stepper``: the engine; ``events``: its EventGuards; ``coast``:
+    the run loop's free-flight fast path (``run_loop._Coast``) or None; the rest are the run
     loop's constants."""
 
-    def __init__(self, phys, policy, stepper, *, backend, halves, e_max, t_max, max_steps, scene, settle_speed,
-                 beta_stop, strings):
+    def __init__(self, phys, policy, stepper, *, backend, events, coast, log, spins, halves, e_max, t_max, max_steps,
+                 scene, settle_speed, beta_stop, strings):
         from stokes_cradle.runners.rig.outcomes import ARREST_G_TOL
 
         self.lib = loader.library()
-        self.phys, self.stepper, self.backend = phys, stepper, backend
+        self.phys, self.stepper, self.backend, self.log = phys, stepper, backend, log
         s = policy.s
         r = self.run = layout.Run()
         r.n_bodies, r.n_pairs = phys.n, len(phys.models)
@@ -51,27 +59,41 @@ class CompiledLoop:
         r.strings, r.fixed, r.coupled, r.bridged = strings, policy.fixed, phys._coupled, phys._bridged
         r.dt_fixed, r.dt_coarse = s.dt_fixed, s.dt_coarse
         for name in ("gap_fraction", "rebound_window", "landing_overshoot", "film_steps", "rotation_step",
-                     "contact_steps", "hard_overlap", "dt_min"):
+                     "contact_steps", "hard_overlap", "dt_min", "rebound_tolerance"):
             setattr(r, name, getattr(s, name))
         r.v_ref, r.v_arrest, r.arrest_g_tol = phys.v_ref, phys.v_arrest, ARREST_G_TOL
+        r.ev_tol = events.tol
         r.e_max, r.t_max, r.settle_speed, r.beta_stop = e_max, t_max, settle_speed, beta_stop
         r.max_steps = max_steps
         for b, (hM, hI) in enumerate(halves):
             r.halves[b][0], r.halves[b][1] = hM, hI
-        self._history, self._tangential = [], []
+        lub = {k: a for a, (k, *_rest) in enumerate(phys._lub_pairs)}
+        r.n_lub = len(lub)
+        self._kinds = []
         for k, (pm, law) in enumerate(zip(phys.models, phys._laws)):
-            r.pair[k] = layout.pack_pair(pm, law)
-            self._history.append(bool(law is not None and law.history))
-            self._tangential.append(bool(pm.tangential))
-        #: once a pair has engaged, every later state is Python's (phase 1)
-        self.off = False
-        self._watch = tuple((rt, pm.x_range * (1.0 + 1e-5) if pm.kind == "wet" else 0.0)
-                            for pm, rt in zip(phys.models, phys.rt))
+            r.pair[k] = layout.pack_pair(pm, law, events.dry_scale[k], phys.touch_band[k], lub.get(k, -1))
+            self._kinds.append((pm.kind, bool(law is not None and law.history), bool(pm.tangential), k in lub))
+        # the free-flight fast path: tried while the Python loop would try it (run_loop._Coast)
+        r.coast_on = coast is not None
+        r.coast_usable = bool(coast is not None and coast.usable)
         self.record = None  # the run's extra['kernel'] record (compiled_loop sets it)
         self._nb6 = 6 * phys.n
         self._forces = (C.c_double * (6 * layout.MAX_BODIES)).from_buffer(r, layout.Run.forces.offset)
         self._state = (C.c_double * layout.STATE_DOUBLES).from_buffer(r, layout.Run.st.offset)
+        self._state1 = (C.c_double * layout.STATE_DOUBLES).from_buffer(r, layout.Run.st1.offset)
+        self._rts = (C.c_double * (layout.RT_DOUBLES * layout.MAX_PAIRS)).from_buffer(r, layout.Run.rt.offset)
         self._ref = C.byref(r)
+        self._cached = 0  # entries of phys._coupled_info (two-film groups) mirrored in C
+        # logging: rows buffered in C, flushed to log.step in order (the same calls as the Python loop's)
+        self._spins = bool(spins)
+        if log is not None:
+            r.logging, r.spins = 1, self._spins
+            r.log_row = layout.log_row_length(phys.n, len(phys.models), self._spins)
+            r.log_cap = LOG_CAP
+            self._rows = (C.c_double * (LOG_CAP * r.log_row))()
+            r.log_rows = C.cast(self._rows, C.POINTER(C.c_double))
+            self._quantities = tuple((pm.name, pm.kind == "wet", pm.mu, pm.a, pm.x_max, pm.tangential, pm.bridge)
+                                     for pm in phys.models)
         if backend == "mujoco":
             r.scaled = stepper._scaled
             r.lu, r.vu, r.wu, r.tu, r.fu, r.tqu = (stepper._lu, stepper._vu, stepper._wu, stepper._tu, stepper._fu,
@@ -90,113 +112,193 @@ class CompiledLoop:
         self.reason = ""
         self.unstable_message = ""
 
-    def _alive(self) -> bool:
-        """Worth calling the kernel?  As ``run_loop._Coast.alive``: never again once a pair
-        has engaged; not while a pair was inside its range (wet) or touching (dry, hard) at
-        the last state the loop saw.  Only a heuristic (the kernel decides state by state),
-        which spares the copy in and out at every film step."""
-        for rt, x_in in self._watch:
-            if rt.engaged:
-                self.off = True
-                if self.record is not None:
-                    self.record["note"] += "; the Python loop from the first pair's engagement on (phase 1: free flight)"
-                return False
-            if rt.x <= x_in:
-                return False
-        return True
-
     # ------------------------------------------------------------ entry and exit
-    def _enter(self, steps: int) -> None:
-        r = self.run
-        for k, rt in enumerate(self.phys.rt):
-            layout.pack_rt(rt, r.rt[k])
+    def _enter(self, st, steps: int) -> None:
+        r, phys, n = self.run, self.phys, self.phys.n
+        buf = self._state
+        buf[0] = st.time
+        p0, u0, w0 = layout.POS0, layout.VEL0, layout.ANG0
+        buf[p0:p0 + 3 * n] = list(chain.from_iterable(st.positions))
+        buf[u0:u0 + 3 * n] = list(chain.from_iterable(st.velocities))
+        buf[w0:w0 + 3 * n] = list(chain.from_iterable(st.angular_velocities))
+        rts, N = self._rts, layout.RT_DOUBLES
+        for k, rt in enumerate(phys.rt):
+            rts[k * N:(k + 1) * N] = layout.rt_values(rt)
         r.steps = steps
-        r.dt_prev = self.phys._dt_prev
+        r.dt_prev, r.dt_accepted, r.s_hold = phys._dt_prev, phys._dt_accepted, phys.s_hold
+        if phys._head_on_checked != bool(r.head_on_checked):
+            r.head_on_checked = phys._head_on_checked
+            A = phys._head_on_A
+            r.head_on_valid = A is not None
+            if A is not None:
+                P = len(A)
+                for a in range(P):
+                    for b in range(P):
+                        r.head_on_A[a * P + b] = A[a][b]
+        info = phys._coupled_info
+        if len(info) != self._cached:  # mirror the two-film coupling matrices Python cached
+            pairs = [(key, A) for key, A in info.items() if len(key) == 2][:layout.MAX_CACHE]
+            for c, ((p, q), A) in enumerate(pairs):
+                r.cache_mask[c] = (1 << p) | (1 << q)
+                r.cache_A[c][0], r.cache_A[c][1], r.cache_A[c][2], r.cache_A[c][3] = A[0][0], A[0][1], A[1][0], A[1][1]
+            r.n_cache = len(pairs)
+            self._cached = len(info)
         if self.backend == "mujoco":
             s = self.stepper
             r.t, r.tm = s._t, s._tm
             r.dt_cur = s._dt if s._dt is not None else 0.0
             r.dtm = s._dtm if s._dtm is not None else 0.0
 
-    def _leave(self) -> None:
-        r = self.run
-        for k, rt in enumerate(self.phys.rt):
-            layout.unpack_rt(r.rt[k], rt, self._history[k], self._tangential[k])
-        self.phys._dt_prev = r.dt_prev
+    def _leave(self, n: int) -> None:
+        r, phys = self.run, self.phys
+        self.reason = layout.REASONS[r.reason]
+        if self.backend == "mujoco":  # the timestep set for a step that was then undone stays set
+            s = self.stepper
+            if r.dt_cur:
+                s._dt, s._dtm = r.dt_cur, r.dtm
+        if n == 0 and r.reason != layout.UNSTABLE:
+            return  # nothing changed (the kernel put the runtimes back)
+        rts, N = self._rts[:], layout.RT_DOUBLES
+        for k, (rt, (kind, history, tangential, lub)) in enumerate(zip(phys.rt, self._kinds)):
+            layout.unpack_rt(rts[k * N:(k + 1) * N], rt, kind, history, tangential, lub)
+        phys._dt_prev, phys._dt_accepted, phys.s_hold = r.dt_prev, r.dt_accepted, r.s_hold
+        phys._lag_memo = None
+        if r.head_on_checked and not phys._head_on_checked:
+            phys._head_on_checked = True
+            if r.head_on_valid:
+                P = r.n_pairs
+                phys._head_on_A = [[r.head_on_A[a * P + b] for b in range(P)] for a in range(P)]
+        info = phys._coupled_info
+        known = {(1 << key[0]) | (1 << key[1]) for key in info if len(key) == 2}
+        for c in range(r.n_cache):
+            mask = r.cache_mask[c]
+            if mask not in known:
+                p, q = [k for k in range(r.n_pairs) if mask >> k & 1]
+                A = r.cache_A[c]
+                info[(p, q)] = [[A[0], A[1]], [A[2], A[3]]]
+        self._cached = len(info)
         if self.backend == "mujoco":
             s = self.stepper
             s._t, s._tm = r.t, r.tm
-            if r.dt_cur:
-                s._dt, s._dtm = r.dt_cur, r.dtm
-        self.reason = layout.REASONS[r.reason]
+            s._snap = (s._qmv.tolist(), s._vmv.tolist(), r.tm, r.t)
 
     def state(self) -> BodyState:
-        """The BodyState of the last state the kernel read (the one before a failed step)."""
-        v, nb = self._state, self.phys.n
+        """The BodyState the kernel holds (the last accepted step's, corrected by the rotating
+        frame as the Python loop's after_step does, or the one before a failed step)."""
+        v, nb = self._state[:], self.phys.n
         p0, u0, w0 = layout.POS0, layout.VEL0, layout.ANG0
         return BodyState(v[0], [tuple(v[p0 + 3 * b:p0 + 3 * b + 3]) for b in range(nb)],
                          [tuple(v[u0 + 3 * b:u0 + 3 * b + 3]) for b in range(nb)],
                          [tuple(v[w0 + 3 * b:w0 + 3 * b + 3]) for b in range(nb)])
 
+    def _flush_rows(self) -> None:
+        """The buffered log rows as log.step calls (pair quantities as PairPhysics.pair_quantities)."""
+        from stokes_cradle.forces.lubrication import P_ATM
+
+        r, log = self.run, self.log
+        L, nb = r.log_row, self.phys.n
+        rows = self._rows[:r.log_n * L]
+        spins = self._spins
+        q0 = 1 + 3 * nb * (2 if spins else 1)
+        for at in range(0, r.log_n * L, L):
+            row = rows[at:at + L]
+            positions = [tuple(row[1 + 3 * b:4 + 3 * b]) for b in range(nb)]
+            pairs = {}
+            o = q0
+            for name, wet, mu, a, xm, tangential, bridge in self._quantities:
+                x, v_n, F_n, F_t, beta, omega, F_c = row[o:o + layout.LOG_PAIR]
+                o += layout.LOG_PAIR
+                q = {"gap": x, "v_n": v_n, "F_n": F_n}
+                if wet and x > 0.0:
+                    frac = 1.0 - (x / xm) ** 2 if x < xm else 0.0
+                    q["pressure"] = 3.0 * mu * a * v_n / (x * x) * frac + P_ATM
+                if tangential:
+                    q.update(F_t=F_t, beta=beta, omega=omega)
+                if bridge:
+                    q["F_c"] = F_c
+                pairs[name] = q
+            if spins:
+                log.step(row[0], positions, pairs, [tuple(row[1 + 3 * nb + 3 * b:4 + 3 * nb + 3 * b]) for b in range(nb)])
+            else:
+                log.step(row[0], positions, pairs)
+        r.log_n = 0
+
     # ------------------------------------------------------------ advancing
     def advance(self, st, steps: int):
-        """Quiet steps from state ``st`` (``steps`` taken so far): returns (steps taken,
-        the state reached, why it stopped: a :data:`layout.REASONS` word).  'unstable':
-        MuJoCo reset its data in the step from ``st`` (returned), whose message is in
-        :attr:`unstable_message`; 'unsupported': an engaged turning pair (its rotating-frame
-        step is Python's), and from then on this returns at once."""
-        if self.off or not self._alive():
-            return 0, st, "unsupported" if self.off else "event"
-        self._enter(steps)
+        """Quiet steps from state ``st`` (``steps`` taken so far): returns (steps taken, the
+        state reached, why it stopped: a :data:`layout.REASONS` word).  'unstable': the engine
+        failed in the step from the state returned (MuJoCo reset its data, PyBullet's state
+        went non-finite), its message in :attr:`unstable_message`."""
+        self._enter(st, steps)
+        r = self.run
+        total = 0
         try:
-            if self.backend == "mujoco":
-                n = self.lib.cr_mj_advance(self._ref, 1 << 62)
-            else:
-                n, st = self._advance_pybullet(st)
+            while True:
+                if self.backend == "mujoco":
+                    n = self.lib.cr_mj_advance(self._ref, 1 << 62)
+                else:
+                    n = self._advance_pybullet()
+                total += n
+                if r.log_n:
+                    self._flush_rows()
+                if not (r.reason == layout.BUDGET and r.logging):
+                    break
         finally:
-            self._leave()
+            self._leave(total)
         if self.record is not None:
-            self.record["compiled_steps"] += n
-        if self.reason == "unsupported":
-            self._alive()  # a pair has engaged: off for good, said once in the record
+            self.record["compiled_steps"] += total
         if self.reason == "unstable":
-            try:
-                self.stepper._raise_unstable(self.run.t_expected, self.run.dt_failed)
-            except Exception as exc:  # noqa: BLE001 - EngineUnstable: its message is the diagnostic
-                self.unstable_message = str(exc)
-            return n, self.state(), self.reason
-        if n and self.backend == "mujoco":
-            st = self.stepper.state()
-        return n, st, self.reason
+            if self.backend == "mujoco":
+                try:
+                    self.stepper._raise_unstable(r.t_expected, r.dt_failed)
+                except Exception as exc:  # noqa: BLE001 - EngineUnstable: its message is the diagnostic
+                    self.unstable_message = str(exc)
+            return total, self.state(), self.reason
+        return total, (self.state() if total else st), self.reason
 
-    def _advance_pybullet(self, st):
+    def _advance_pybullet(self) -> int:
         """PyBullet: Python reads the state and steps the engine, C does the pair physics
-        and adds the string forces (the whole load of the step: ``step_applied``)."""
+        of the step, adds the string forces (the whole load: ``step_applied``) and says which
+        bodies the rotating frame put back on the arc (``set_linear_state``)."""
+        from stokes_cradle.runners.engines.stepper import EngineUnstable
+
         r, lib, ref = self.run, self.lib, self._ref
-        begin, commit = lib.cr_kernel_begin, lib.cr_kernel_commit
-        state_buf, applied = self._state, self._applied
+        begin, after = lib.cr_kernel_begin, lib.cr_kernel_after
+        st1, applied, state = self._state1, self._applied, self._state
         stepper = self.stepper
-        step, read = stepper.step_applied, stepper.read_into
+        step, read, snapshot, restore, set_linear = (stepper.step_applied, stepper.read_into, stepper.snapshot,
+                                                     stepper.restore, stepper.set_linear_state)
         nb6 = self._nb6
         p0, u0, w0 = layout.POS0, layout.VEL0, layout.ANG0
         n = 0
-        fresh = False  # is the buffer's state newer than st?
+        pushed = False
         try:
-            state_buf[0] = st.time
-            state_buf[p0:p0 + 3 * self.phys.n] = [c for p in st.positions for c in p]
-            state_buf[u0:u0 + 3 * self.phys.n] = [c for u in st.velocities for c in u]
-            state_buf[w0:w0 + 3 * self.phys.n] = [c for w in st.angular_velocities for c in w]
             while True:
                 if not begin(ref):
                     break
+                token = snapshot() if r.n_guards else None
                 step(applied[:nb6], r.dt)
-                commit(ref)
+                pushed = True
+                try:
+                    read(st1, p0, u0, w0)
+                except EngineUnstable as exc:
+                    self.unstable_message = str(exc)
+                    r.reason = layout.UNSTABLE
+                    break
+                if not after(ref):  # the step crossed an event: back to its start, Python locates it
+                    restore(token)
+                    stepper._snap, stepper._orn_spin = token, None
+                    break
+                for s in range(r.n_set):
+                    b = r.set_body[s]
+                    set_linear(b, tuple(state[p0 + 3 * b:p0 + 3 * b + 3]), tuple(state[u0 + 3 * b:u0 + 3 * b + 3]))
                 n += 1
-                read(state_buf, p0, u0, w0)
-                fresh = True
-            return n, (stepper.state() if fresh else st)
+                if r.logging and r.log_n >= r.log_cap:
+                    r.reason = layout.BUDGET
+                    break
+            return n
         finally:
-            if n:  # what the stepper holds after the Python loop's last push
+            if pushed:  # what the stepper holds after the Python loop's last push
                 stepper.push_flat(self._forces[:nb6])
 
 
@@ -223,19 +325,19 @@ def compiled_loop(kernel, info, phys, policy, stepper, *, logging, log, **consta
         ok, why = False, f"no compiled driver for this engine (backend {backend!r})"
     else:
         ok, why = availability(backend, info.native)
-    if ok and logging:
-        ok, why = False, "a logged run (phase 1: the compiled loop takes the steps the Python loop does not log)"
     if ok:
         why = layout.supported(phys.models) or ""
         ok = not why
     if ok and backend == "mujoco":
         ok, why = loader.probe(stepper.model, stepper.data)
+        if ok and (stepper.model.nq != 7 * phys.n or stepper.model.nv != 6 * phys.n):
+            ok, why = False, f"a model of {stepper.model.nq} qpos / {stepper.model.nv} dofs (not free spheres only)"
     if not ok:
         if kernel == "compiled":
             stepper.close()
             raise ParameterError(f"parameter kernel=compiled is not allowed for this run: {why} (allowed: python)")
         return None, {"loop": "python", "note": why}
-    loop = CompiledLoop(phys, policy, stepper, backend=backend, **constants)
+    loop = CompiledLoop(phys, policy, stepper, backend=backend, log=log if logging else None, **constants)
     loop.record = {"loop": "compiled", "note": "MuJoCo stepped from C" if backend == "mujoco"
                    else "PyBullet stepped from Python, the pair physics in C", "compiled_steps": 0}
     return loop, loop.record

@@ -65,7 +65,8 @@ def _declare(lib) -> None:
     sig = {
         "cr_layout": ([], C.c_int), "cr_sizeof_run": ([], C.c_int), "cr_sizeof_pair": ([], C.c_int),
         "cr_sizeof_rt": ([], C.c_int), "cr_sizeof_state": ([], C.c_int), "cr_mujoco_header_version": ([], C.c_int),
-        "cr_kernel_begin": ([R], C.c_int), "cr_kernel_commit": ([R], None), "cr_mj_advance": ([R, C.c_int64], C.c_int),
+        "cr_kernel_begin": ([R], C.c_int), "cr_kernel_after": ([R], C.c_int), "cr_kernel_restore": ([R], None),
+        "cr_mj_advance": ([R, C.c_int64], C.c_int),
         "cr_mj_probe": ([C.c_void_p, C.c_void_p, C.POINTER(D)], None),
         "cr_decay_impulse": ([D] * 4, D),
         "cr_lub_integral": ([D] * 3, D), "cr_film_integral": ([D] * 3, D),
@@ -76,6 +77,10 @@ def _declare(lib) -> None:
         "cr_tangential_lubrication": ([C.POINTER(layout.Pair), C.POINTER(layout.Rt), D, C.POINTER(D), C.POINTER(D),
                                        D, D, C.POINTER(D), C.c_int, C.c_int], None),
         "cr_kinematics": ([R, C.POINTER(layout.State), C.POINTER(layout.Kin)], None),
+        "cr_signed_integral": ([D] * 3, D), "cr_staggered_speed": ([D] * 7, D), "cr_step_overshoots": ([D] * 5, C.c_int),
+        "cr_group2": ([D] * 16 + [C.POINTER(D)], None), "cr_dry_damping": ([C.POINTER(layout.Pair), D], D),
+        "cr_release_overlap": ([C.POINTER(layout.Pair), D], D), "cr_film_rate": ([C.POINTER(layout.Pair), D], D),
+        "cr_tp_advance": ([C.POINTER(layout.Pair)] + [D] * 6 + [C.POINTER(D)], None),
     }
     for name, (args, res) in sig.items():
         f = getattr(lib, name)

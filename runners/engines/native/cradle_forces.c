@@ -1,0 +1,541 @@
+/* The pieces of one injected step of the compiled loop (issue 12 phase 2;
+ * docs/compiled-loop.md), each the restatement of the Python loop's code of the day:
+ *
+ *   cr_half_step_lags   runners/rig/staggered.py StaggeredNormal.half_step_lags
+ *   cr_forces           runners/rig/pair_physics.py PairPhysics.forces_flat (no rebound
+ *                       impulse: a quiet step), with StaggeredNormal._lubrication (the film
+ *                       impulse exact over the half-step gaps, two films sharing a sphere
+ *                       solved together), ._dry_impulses (velocity-Verlet dry kicks),
+ *                       RotatingPairs._rotating and tangential_lubrication
+ *   cr_choose           runners/rig/dt_policy.py DtPolicy.choose
+ *   cr_guards_start     runners/rig/events.py EventGuards.start
+ *   cr_guards_value     runners/rig/events.py EventGuards.value (trial_speeds)
+ *   cr_after_step       runners/rig/tangential.py RotatingPairs.after_step
+ */
+#include <math.h>
+#include <string.h>
+
+#include "cradle.h"
+
+#define ENGAGE_TOL 1e-5   /* dt_policy.ENGAGE_TOL */
+#define TURNING 1e-3      /* film.TURNING */
+#define TOUCH_BAND 1e-2   /* film.TOUCH_BAND */
+#define ARREST_BAND 0.25  /* events.ARREST_BAND */
+
+/* ---------------------------------------------------------------- half-step lags */
+void cr_half_step_lags(cr_run *run, const cr_kin *kin, int pending, double *lags) {
+    double Jhs[CR_MAX_PAIRS];
+    int k, any_half = 0;
+    for (k = 0; k < run->n_pairs; k++) lags[k] = 0.0;
+    for (k = 0; k < run->n_pairs; k++) {
+        const cr_pair *pm = &run->pair[k];
+        cr_rt *r = &run->rt[k];
+        double Jh = 0.0, has, xh;
+        if (pm->lub_index < 0) continue;
+        has = pending ? r->has_x_half_pending : r->has_x_half;
+        xh = pending ? r->x_half_pending : r->x_half;
+        if (has != 0.0) {
+            double x = kin[k].x, X = pm->x_max;
+            if (x < X || xh < X) {
+                Jh = pm->m * pm->K * cr_signed_integral(x, xh, X);
+                if (Jh != 0.0) any_half = 1;
+            }
+        }
+        Jhs[pm->lub_index] = Jh;
+        if (!pending) {
+            r->J_half = Jh;
+            r->has_n_half = 1.0;
+            r->n_half[0] = kin[k].n[0];
+            r->n_half[1] = kin[k].n[1];
+            r->n_half[2] = kin[k].n[2];
+        }
+    }
+    if (!any_half) return;
+    if (!run->coupled) {
+        for (k = 0; k < run->n_pairs; k++)
+            if (run->pair[k].lub_index >= 0) lags[k] = Jhs[run->pair[k].lub_index] / run->pair[k].m;
+    } else if (run->head_on_valid) { /* lag = A J_half with the constant inverse-mass matrix */
+        int nl = run->n_lub;
+        for (k = 0; k < run->n_pairs; k++) {
+            int a = run->pair[k].lub_index, b;
+            double s = 0.0;
+            if (a < 0) continue;
+            for (b = 0; b < nl; b++) s += run->head_on_A[a * nl + b] * Jhs[b];
+            lags[k] = s;
+        }
+    } else {
+        double du[CR_MAX_BODIES][3];
+        memset(du, 0, sizeof(du));
+        for (k = 0; k < run->n_pairs; k++) {
+            const cr_pair *pm = &run->pair[k];
+            double Jh;
+            int c;
+            if (pm->lub_index < 0) continue;
+            Jh = Jhs[pm->lub_index];
+            if (Jh == 0.0) continue;
+            for (c = 0; c < 3; c++) {
+                du[pm->i][c] -= Jh * kin[k].n[c] / pm->Mi;
+                du[pm->j][c] += Jh * kin[k].n[c] / pm->Mj;
+            }
+        }
+        for (k = 0; k < run->n_pairs; k++) {
+            const cr_pair *pm = &run->pair[k];
+            const double *n = kin[k].n, *di = du[pm->i], *dj = du[pm->j];
+            lags[k] = -((di[0] - dj[0]) * n[0] + (di[1] - dj[1]) * n[1] + (di[2] - dj[2]) * n[2]);
+        }
+    }
+}
+
+/* ---------------------------------------------------------------- lubrication */
+/* groups_sharing_bodies: union-find over the active pairs, in the Python list's order */
+static int group_pairs(const cr_run *run, const int *act, int na, int groups[][CR_MAX_PAIRS], int *gsize) {
+    int ng = 0, a;
+    for (a = 0; a < na; a++) {
+        int k = act[a], merged[CR_MAX_PAIRS], nm = 0, nw[CR_MAX_PAIRS], nn = 0, gi, t, keep;
+        const cr_pair *pk = &run->pair[k];
+        for (gi = 0; gi < ng; gi++) {
+            int hit = 0;
+            for (t = 0; t < gsize[gi] && !hit; t++) {
+                const cr_pair *pq = &run->pair[groups[gi][t]];
+                hit = pk->i == pq->i || pk->i == pq->j || pk->j == pq->i || pk->j == pq->j;
+            }
+            if (hit) merged[nm++] = gi;
+        }
+        nw[nn++] = k;
+        for (t = 0; t < nm; t++) {
+            int g2;
+            for (g2 = 0; g2 < gsize[merged[t]]; g2++) nw[nn++] = groups[merged[t]][g2];
+        }
+        keep = 0;
+        for (gi = 0; gi < ng; gi++) {
+            int is_merged = 0;
+            for (t = 0; t < nm; t++) is_merged |= merged[t] == gi;
+            if (!is_merged) {
+                if (keep != gi) {
+                    memcpy(groups[keep], groups[gi], sizeof(groups[gi]));
+                    gsize[keep] = gsize[gi];
+                }
+                keep++;
+            }
+        }
+        ng = keep;
+        /* sorted(new): insertion sort */
+        for (t = 1; t < nn; t++) {
+            int v = nw[t], s = t - 1;
+            while (s >= 0 && nw[s] > v) {
+                nw[s + 1] = nw[s];
+                s--;
+            }
+            nw[s + 1] = v;
+        }
+        memcpy(groups[ng], nw, sizeof(int) * nn);
+        gsize[ng++] = nn;
+    }
+    return ng;
+}
+
+/* StaggeredNormal._lubrication: adds to J, sets x_half_pending; 0 if a group of three or more
+ * films shares spheres (the Python solve uses numpy there) */
+static int lubrication(cr_run *run, const double *vstar, double dt, double *J, const int *is_rot) {
+    const cr_kin *kin = run->kin;
+    double hdt = 0.5 * dt, uu[CR_MAX_PAIRS], xss[CR_MAX_PAIRS];
+    int act[CR_MAX_PAIRS], na = 0, k, groups[CR_MAX_PAIRS][CR_MAX_PAIRS], gsize[CR_MAX_PAIRS], ng, gi;
+    for (k = 0; k < run->n_pairs; k++) {
+        const cr_pair *pm = &run->pair[k];
+        cr_rt *r = &run->rt[k];
+        double x, uk, xs, X = pm->x_max;
+        if (pm->lub_index < 0) continue;
+        if (is_rot[k]) {
+            r->has_x_half_pending = 0.0;
+            continue;
+        }
+        x = kin[k].x;
+        uk = vstar[k] + r->lag;
+        if (pm->bridge && r->F_c > 0.0) uk += r->F_c * dt / pm->m;
+        xs = r->has_x_half != 0.0 ? r->x_half : x;
+        if (x >= X && xs >= X && (uk <= 0.0 || x - uk * hdt >= X)) {
+            r->has_x_half_pending = 1.0;
+            r->x_half_pending = x - uk * hdt;
+            continue;
+        }
+        uu[k] = uk;
+        xss[k] = xs;
+        act[na++] = k;
+    }
+    if (!na) return 1;
+    if (run->coupled && na > 1) {
+        ng = group_pairs(run, act, na, groups, gsize);
+    } else {
+        for (gi = 0; gi < na; gi++) {
+            groups[gi][0] = act[gi];
+            gsize[gi] = 1;
+        }
+        ng = na;
+    }
+    for (gi = 0; gi < ng; gi++) {
+        if (gsize[gi] == 1) {
+            const cr_pair *pm;
+            double x, w, h;
+            k = groups[gi][0];
+            pm = &run->pair[k];
+            x = kin[k].x;
+            w = cr_staggered_speed(pm->K, pm->x_max, x, xss[k], uu[k], dt, 0.5);
+            h = hdt;
+            if (cr_step_overshoots(pm->K, pm->x_max, x, w, dt)) {
+                w = cr_staggered_speed(pm->K, pm->x_max, x, xss[k], uu[k], dt, 1.0);
+                h = dt;
+            }
+            J[k] += pm->m * pm->K * cr_signed_integral(x - w * h, xss[k], pm->x_max);
+            run->rt[k].has_x_half_pending = 1.0;
+            run->rt[k].x_half_pending = x - w * h;
+        } else if (gsize[gi] == 2) {
+            int p = groups[gi][0], q = groups[gi][1], mask = (1 << p) | (1 << q), c, found = -1;
+            const cr_pair *P_ = &run->pair[p], *Q_ = &run->pair[q];
+            double A[4], mK0, mK1, xp = kin[p].x, xq = kin[q].x, w[2], h, ep, eq;
+            for (c = 0; c < run->n_cache; c++)
+                if (run->cache_mask[c] == mask) found = c;
+            if (found >= 0) {
+                memcpy(A, run->cache_A[found], sizeof(A));
+            } else {
+                int ks[2] = {p, q};
+                cr_coupling_matrix(run, kin, ks, 2, A);
+                if (kin[p].n[1] == 0.0 && kin[p].n[2] == 0.0 && kin[q].n[1] == 0.0 && kin[q].n[2] == 0.0) {
+                    if (run->n_cache >= CR_MAX_CACHE) return 0;
+                    run->cache_mask[run->n_cache] = mask;
+                    memcpy(run->cache_A[run->n_cache++], A, sizeof(A));
+                }
+            }
+            mK0 = P_->m * P_->K;
+            mK1 = Q_->m * Q_->K;
+            cr_group2(mK0, mK1, P_->x_max, Q_->x_max, xp, xq, xss[p], xss[q], uu[p], uu[q], A[0], A[1], A[2], A[3],
+                      dt, 0.5, w);
+            h = hdt;
+            if (cr_step_overshoots(P_->K, P_->x_max, xp, w[0], dt) || cr_step_overshoots(Q_->K, Q_->x_max, xq, w[1], dt)) {
+                cr_group2(mK0, mK1, P_->x_max, Q_->x_max, xp, xq, xss[p], xss[q], uu[p], uu[q], A[0], A[1], A[2],
+                          A[3], dt, 1.0, w);
+                h = dt;
+            }
+            ep = xp - w[0] * h;
+            eq = xq - w[1] * h;
+            J[p] += mK0 * cr_signed_integral(ep, xss[p], P_->x_max);
+            J[q] += mK1 * cr_signed_integral(eq, xss[q], Q_->x_max);
+            run->rt[p].has_x_half_pending = 1.0;
+            run->rt[p].x_half_pending = ep;
+            run->rt[q].has_x_half_pending = 1.0;
+            run->rt[q].x_half_pending = eq;
+        } else {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* StaggeredNormal._dry_impulses: velocity-Verlet kicks of the dry contacts, added to J */
+static void dry_impulses(cr_run *run, double dt, double *J) {
+    const cr_kin *kin = run->kin;
+    double h_prev = 0.5 * run->dt_accepted, h_next = 0.5 * dt;
+    double F0[CR_MAX_PAIRS], cc[CR_MAX_PAIRS], hm[CR_MAX_PAIRS], span[CR_MAX_PAIRS], ns[CR_MAX_PAIRS], xis[CR_MAX_PAIRS];
+    double Fs[CR_MAX_PAIRS];
+    int act[CR_MAX_PAIRS], na = 0, k, a;
+    for (k = 0; k < run->n_pairs; k++) {
+        const cr_pair *pm = &run->pair[k];
+        cr_rt *r = &run->rt[k];
+        double x = kin[k].x, v = kin[k].v, xi = -x, xe;
+        int was, on;
+        if (pm->kind != CR_DRY) continue;
+        was = r->dry_on != 0.0;
+        on = r->contact != 0.0;
+        if (!(was || on)) {
+            r->dry_pending = xi > 0.0 ? r->dry_state : 0.0;
+            r->dry_on_pending = 0.0;
+            continue;
+        }
+        xe = xi > 0.0 ? xi : 1e-9 * pm->Ri;
+        hm[na] = was ? h_prev : 0.0;
+        F0[na] = cr_dry_force(pm, xe, v, r->dry_state, &ns[na]);
+        cc[na] = hm[na] > 0.0 ? cr_dry_damping(pm, xe) : 0.0;
+        span[na] = hm[na] + (on ? h_next : 0.0);
+        xis[na] = xi;
+        act[na++] = k;
+    }
+    if (!na) return;
+    if (na == 2 && (cc[0] != 0.0 || cc[1] != 0.0)) {
+        double A[4], m11, m12, m21, m22, det;
+        cr_coupling_matrix(run, kin, act, 2, A);
+        m11 = 1.0 + cc[0] * hm[0] * A[0];
+        m12 = cc[0] * hm[0] * A[1];
+        m21 = cc[1] * hm[1] * A[2];
+        m22 = 1.0 + cc[1] * hm[1] * A[3];
+        det = m11 * m22 - m12 * m21;
+        Fs[0] = (m22 * F0[0] - m12 * F0[1]) / det;
+        Fs[1] = (m11 * F0[1] - m21 * F0[0]) / det;
+    } else {
+        for (a = 0; a < na; a++) Fs[a] = F0[a] / (1.0 + cc[a] * hm[a] / run->pair[act[a]].m);
+    }
+    for (a = 0; a < na; a++) {
+        cr_rt *r = &run->rt[act[a]];
+        r->dry_pending = xis[a] > 0.0 ? ns[a] : 0.0;
+        r->dry_on_pending = r->contact;
+        J[act[a]] += Fs[a] * span[a];
+    }
+}
+
+/* RotatingPairs._rotating: an engaged turning pair, not separated */
+static int rotating(const cr_run *run, const cr_pair *pm, const cr_rt *r) {
+    if (!(r->engaged != 0.0 && r->film != CR_SEPARATED)) return 0;
+    return fabs(r->omega) * (r->x + pm->Ri + pm->Rj) > TURNING * run->v_ref;
+}
+
+int cr_forces(cr_run *run, double dt) {
+    const cr_kin *kin = run->kin;
+    double *out = run->forces, inv_dt, J[CR_MAX_PAIRS], *vstar = run->vstar;
+    int k, is_rot[CR_MAX_PAIRS], any_dry = 0;
+    memset(out, 0, sizeof(double) * 6 * run->n_bodies);
+    run->dt_prev = dt;
+    inv_dt = 1.0 / dt;
+    run->n_rot = 0;
+    for (k = 0; k < run->n_pairs; k++) {
+        J[k] = 0.0;
+        vstar[k] = kin[k].v;
+        is_rot[k] = 0;
+    }
+    for (k = 0; k < run->n_pairs; k++)
+        if (run->pair[k].tangential && rotating(run, &run->pair[k], &run->rt[k])) {
+            is_rot[k] = 1;
+            run->rot[run->n_rot++] = k;
+        }
+    for (k = 0; k < run->n_pairs; k++) {
+        run->rt[k].F_n = run->rt[k].F_t = run->rt[k].F_c = 0.0;
+        if (run->pair[k].kind == CR_DRY) any_dry = 1;
+    }
+    if (run->bridged)
+        for (k = 0; k < run->n_pairs; k++)
+            if (run->pair[k].bridge)
+                run->rt[k].F_c = run->rt[k].film != CR_SEPARATED ? cr_bridge_force(&run->pair[k], kin[k].x) : 0.0;
+    if (run->n_lub && !lubrication(run, vstar, dt, J, is_rot)) return 0;
+    if (any_dry) dry_impulses(run, dt, J);
+    for (k = 0; k < run->n_pairs; k++) {
+        const cr_pair *pm = &run->pair[k];
+        cr_rt *r = &run->rt[k];
+        const cr_kin *kn = &kin[k];
+        double x = kn->x, F = J[k] * inv_dt;
+        int bi = 6 * pm->i, bj = 6 * pm->j;
+        r->F_n = F;
+        if (pm->bridge) F -= r->F_c;
+        r->Fn_prev = r->F_n;
+        if (is_rot[k]) {
+            r->F_n = r->Fn_prev = 0.0 * inv_dt + pm->m * cr_film_rate(pm, x) * vstar[k];
+            F = 0.0;
+        }
+        if (F != 0.0) {
+            double ax = F * kn->n[0], ay = F * kn->n[1], az = F * kn->n[2];
+            out[bi] -= ax;
+            out[bi + 1] -= ay;
+            out[bi + 2] -= az;
+            out[bj] += ax;
+            out[bj + 1] += ay;
+            out[bj + 2] += az;
+        }
+        if (pm->tangential) cr_tangential_lubrication(pm, r, x, kn->n, kn->ut, dt, inv_dt, out, bi, bj);
+    }
+    return 1;
+}
+
+/* ---------------------------------------------------------------- dt policy */
+static double cover(double dist, double v, double g) {
+    if (g <= 0.0) return dist / v;
+    return 2.0 * dist / (v + sqrt(v * v + 4.0 * g * dist));
+}
+
+double cr_choose(const cr_run *run, const cr_kin *kin) {
+    double dt, f = run->gap_fraction, v_ref = run->v_ref > 0.0 ? run->v_ref : 1.0;
+    int k;
+    if (run->fixed) return run->dt_fixed;
+    dt = run->dt_coarse;
+    for (k = 0; k < run->n_pairs; k++) {
+        const cr_pair *pm = &run->pair[k];
+        const cr_rt *r = &run->rt[k];
+        double x = kin[k].x, v = kin[k].v, d;
+        if (pm->kind == CR_WET) {
+            double xr = pm->x_range;
+            if (v > 0.0 && x > xr * (1.0 + ENGAGE_TOL)) {
+                d = (x - xr) / v;
+            } else if (v > 0.0) {
+                int32_t crit;
+                double x_reb = cr_rebound_gap(pm, v, &crit), rem = x - x_reb, window = run->rebound_window * x_reb;
+                double g = r->g > 0.0 ? r->g : 0.0;
+                if (rem <= 0.0) {
+                    d = run->landing_overshoot * x_reb / v;
+                } else if (rem > window || x >= pm->x_max) {
+                    d = cover(f * rem, v, g);
+                } else {
+                    double delta = rem + run->landing_overshoot * x_reb, w_end;
+                    if (delta >= x) delta = 0.5 * (x + rem);
+                    w_end = v - pm->K * cr_film_integral(x - delta, x, pm->x_max);
+                    d = w_end > 0.0 ? cover(delta, w_end, g) : cover(f * window, v, g);
+                }
+            } else if (x < xr && v < 0.0) {
+                d = -f * x / v;
+            } else {
+                d = INFINITY;
+            }
+            if (x < xr && r->engaged != 0.0) {
+                double om = pm->tangential ? fabs(r->omega) : 0.0, cap;
+                if (om * (x + pm->Ri + pm->Rj) > TURNING * v_ref)
+                    cap = run->rotation_step / om;
+                else
+                    cap = xr / (run->film_steps * v_ref);
+                if (cap < d) d = cap;
+                if (pm->bridge && r->film != CR_SEPARATED) {
+                    double Fc = cr_bridge_force(pm, x);
+                    if (Fc > 0.0) {
+                        double da = sqrt(2.0 * f * (pm->x_b > x ? pm->x_b : x) * pm->m / Fc);
+                        if (da < d) d = da;
+                    }
+                }
+            }
+        } else if (pm->kind == CR_DRY) {
+            double t_step = pm->t_contact / run->contact_steps;
+            if (x < 0.0) {
+                d = (v > 1e-6 * v_ref || v < -1e-6 * v_ref || -x > 1e-9 * pm->Ri) ? t_step : INFINITY;
+            } else if (v > 0.0 && x < v * run->dt_coarse) {
+                double xv = x / v;
+                d = t_step > xv ? t_step : xv;
+            } else {
+                d = INFINITY;
+            }
+            if (r->out_pending != 0.0 && t_step < d) d = t_step;
+        } else { /* hard */
+            if (v > 0.0) {
+                double a = x / v, b = run->hard_overlap * pm->Ri / v;
+                d = b > a ? b : a;
+            } else {
+                d = INFINITY;
+            }
+        }
+        if (d < dt) dt = d;
+    }
+    if (dt < run->dt_min) dt = run->dt_min;
+    return dt;
+}
+
+/* ---------------------------------------------------------------- event guards */
+static void add_guard(cr_run *run, int k, int kind, double sc, double c) {
+    int g = run->n_guards++;
+    run->guard_k[g] = k;
+    run->guard_kind[g] = kind;
+    run->guard_sc[g] = sc;
+    run->guard_c[g] = c;
+}
+
+void cr_guards_start(cr_run *run, const cr_kin *kin) {
+    double tol = run->ev_tol, va = run->v_arrest;
+    int k;
+    run->n_guards = 0;
+    for (k = 0; k < run->n_pairs; k++) {
+        const cr_pair *pm = &run->pair[k];
+        const cr_rt *r = &run->rt[k];
+        double x = kin[k].x, v = kin[k].v;
+        if (pm->kind == CR_WET) {
+            int32_t crit;
+            double xr;
+            int engaged = r->engaged != 0.0, film = (int)r->film;
+            if (!engaged) {
+                double b = pm->x_range * (1.0 + ENGAGE_TOL);
+                if (x > b) {
+                    if (v > 0.0) add_guard(run, k, CR_G_ENTRY, tol * pm->x_range, b);
+                    continue;
+                }
+                if (v <= va) continue;
+            }
+            xr = cr_rebound_gap(pm, v > 0.0 ? v : 0.0, &crit);
+            if (x > xr) {
+                double lo = 1e-3 * pm->x0;
+                add_guard(run, k, CR_G_REB, tol * (lo > xr ? lo : xr), 0.0);
+            }
+            if (!engaged) continue;
+            if ((film == CR_REBOUND || film == CR_AGGLOMERATED) && x < pm->x_f && !pm->tangential)
+                add_guard(run, k, CR_G_EXIT, tol * pm->x_f, pm->x_f);
+            if (film == CR_APPROACH && v > va && va > 0.0 && !pm->tangential)
+                add_guard(run, k, CR_G_ARREST, ARREST_BAND * va, va);
+        } else if (pm->kind == CR_DRY) {
+            double xr = cr_release_overlap(pm, r->dry_state), sc = tol * pm->dry_scale;
+            if (r->contact != 0.0) {
+                if (-x > xr) add_guard(run, k, CR_G_RELEASE, sc, xr);
+            } else if (x + xr > 0.0) {
+                sc *= TOUCH_BAND;
+                add_guard(run, k, CR_G_TOUCH, sc, xr);
+            }
+        } else {
+            if (x > 0.0) add_guard(run, k, CR_G_HARD, run->hard_overlap * pm->Ri, 0.0);
+        }
+    }
+}
+
+double cr_guards_value(cr_run *run, const cr_kin *kin1) {
+    double G = INFINITY, v[CR_MAX_PAIRS];
+    int g, have_v = 0;
+    for (g = 0; g < run->n_guards; g++) {
+        int k = run->guard_k[g], kind = run->guard_kind[g];
+        double sc = run->guard_sc[g], c = run->guard_c[g], x = kin1[k].x, val;
+        if ((kind == CR_G_REB || kind == CR_G_ARREST) && !have_v) {
+            int q;
+            for (q = 0; q < run->n_pairs; q++) v[q] = kin1[q].v;
+            if (run->n_lub) {
+                double lags[CR_MAX_PAIRS];
+                cr_half_step_lags(run, kin1, 1, lags);
+                for (q = 0; q < run->n_pairs; q++)
+                    if (lags[q] != 0.0) v[q] -= lags[q];
+            }
+            have_v = 1;
+        }
+        if (kind == CR_G_REB) {
+            int32_t crit;
+            double vk = v[k];
+            val = (x - cr_rebound_gap(&run->pair[k], vk > 0.0 ? vk : 0.0, &crit)) / sc;
+        } else if (kind == CR_G_ENTRY || kind == CR_G_HARD) {
+            val = (x - c) / sc;
+        } else if (kind == CR_G_EXIT) {
+            val = (c - x) / sc;
+        } else if (kind == CR_G_ARREST) {
+            val = (v[k] - c) / sc;
+        } else if (kind == CR_G_TOUCH) {
+            val = (x + c) / sc;
+        } else {
+            val = (-x - c) / sc;
+        }
+        if (val < G) G = val;
+    }
+    return G;
+}
+
+/* ---------------------------------------------------------------- the rotating frame */
+void cr_after_step(cr_run *run) {
+    int a;
+    run->n_set = 0;
+    for (a = 0; a < run->n_rot; a++) {
+        int k = run->rot[a], c, crossed;
+        const cr_pair *pm = &run->pair[k];
+        cr_rt *r = &run->rt[k];
+        int i = pm->i, j = pm->j, film = (int)r->film;
+        const double *s0[4] = {run->st.pos[i], run->st.pos[j], run->st.vel[i], run->st.vel[j]};
+        const double *s1[4] = {run->st1.pos[i], run->st1.pos[j], run->st1.vel[i], run->st1.vel[j]};
+        double out[12], v1, g_mid, cross[14];
+        cr_tp_step(pm, r, s0, s1, run->kin[k].x, run->kin[k].n, run->vstar[k], run->dt,
+                   film == CR_REBOUND || film == CR_AGGLOMERATED, out, &v1, &g_mid, cross, &crossed);
+        if (crossed) {
+            r->has_cross_next = 1.0;
+            memcpy(r->cross_next, cross, sizeof(cross));
+            r->cross_next[13] = run->st.t + cross[13];
+        }
+        for (c = 0; c < 3; c++) {
+            run->st1.pos[i][c] = out[c];
+            run->st1.pos[j][c] = out[3 + c];
+            run->st1.vel[i][c] = out[6 + c];
+            run->st1.vel[j][c] = out[9 + c];
+        }
+        run->set_body[run->n_set++] = i;
+        run->set_body[run->n_set++] = j;
+        r->F_n = r->Fn_prev = pm->tp_m * (g_mid - (v1 - r->v_prev) / run->dt);
+    }
+}
