@@ -184,17 +184,27 @@ def execute(spec, engine: str = "theory", settings=None, log=None, *, tol=None, 
             result = run_rig(spec, engine, settings=settings, log=log, kernel=kernel)
             result.accuracy = acc.native_accuracy() if engine.endswith("-native") else acc.unverified_accuracy()
             return result
+        rig = []  # the rig geometry, built once for every level of the verified run (it depends on the spec only)
+
+        def level(s, log=None):
+            if not rig:
+                from stokes_cradle.runners.rig.run_loop import check_rig_spec
+                from stokes_cradle.scenes.rig_builder import rig_from_spec
+
+                check_rig_spec(spec)  # what run_rig refuses before building anything, refused first here too
+                rig.append(rig_from_spec(spec))
+            return run_rig(spec, engine, settings=s, log=log, kernel=kernel, rig=rig[0])
+
         try:
-            result = acc.verified_run(spec, lambda s: run_rig(spec, engine, settings=s, kernel=kernel), settings, tolerance, spend)
+            result = acc.verified_run(spec, level, settings, tolerance, spend)
         except Exception as exc:
             if log is not None and type(exc).__name__ == "RunUnstable":
-                run_rig(spec, engine, settings=settings, log=log, kernel=kernel)  # the same run, logged: raises again, log kept
+                level(settings, log)  # the same run, logged: raises again, log kept
             raise
         if log is not None:
             record = result.accuracy
             w = time.perf_counter()
-            result = run_rig(spec, engine, settings=acc.refined(settings, record["reported_level"]), log=log,
-                             kernel=kernel)
+            result = level(acc.refined(settings, record["reported_level"]), log)
             record["cost"]["log_rerun_wall_s"] = time.perf_counter() - w
             result.accuracy = record
         return result

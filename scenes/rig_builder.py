@@ -63,6 +63,7 @@ direction (cos theta0, sin theta0, 0) (theta0 = 0 for the wet pair).  ``start`` 
 """
 from __future__ import annotations
 
+import functools
 import math
 
 
@@ -125,7 +126,15 @@ def stretched_length(L: float, k: float, n: int, s: float, load: float) -> float
     """Stretched length d of each of ``n`` identical strings (rest length L, stiffness k,
     pivots at +-s from the plane of swing; n = 1 with s = 0 for a single string) carrying a
     radial load ``load`` (N) on the sphere: solves ``n k (d - L) h/d = load`` with
-    h = sqrt(d^2 - s^2).  Returns d (m)."""
+    h = sqrt(d^2 - s^2).  Returns d (m).  The static stretch (load M g) is asked for four
+    times per rig: a bounded memo of the exact arguments serves the repeats (a pure
+    function: the value is the same computed or remembered)."""
+    return _stretched_length(L, k, n, s, load)
+
+
+@functools.lru_cache(maxsize=1024)
+def _stretched_length(L: float, k: float, n: int, s: float, load: float) -> float:
+    """:func:`stretched_length`, computed."""
     if load <= 0.0:
         return L
     if s == 0.0:
@@ -175,7 +184,16 @@ def max_release_speed(L, k, n, s, M, g) -> float:
     from phi_max = 90 deg (:data:`PHI_MAX`), v_max = sqrt(2 g L_eff (1 - cos phi_max)) for
     inextensible strings, solved here with the strings' stretch (the energy balance of the
     module docstring at phi = phi_max: zero radial load, so zero stretch, at release).  It
-    depends on the rig only (strings, sphere), never on the speed a user asks for."""
+    depends on the rig only (strings, sphere), never on the speed a user asks for: the
+    bisections (~3 ms, most of a release rig's build) run once per geometry and are
+    remembered, keyed by the exact arguments (:func:`_max_release_speed`, a pure function:
+    the value is the same computed or remembered)."""
+    return _max_release_speed(float(L), float(k), int(n), float(s), float(M), float(g))
+
+
+@functools.lru_cache(maxsize=256)
+def _max_release_speed(L: float, k: float, n: int, s: float, M: float, g: float) -> float:
+    """:func:`max_release_speed`, computed (the bisection on the bottom speed)."""
 
     def residual(v):
         d_b = _moving_length(L, k, n, s, M, g, v)
@@ -190,9 +208,12 @@ def max_release_speed(L, k, n, s, M, g) -> float:
     return _root(residual, 0.0, hi)
 
 
+@functools.lru_cache(maxsize=256)
 def _moving_length(L, k, n, s, M, g, v):
     """Stretched length at the bottom moving at v: load M g + M v^2/h(d), solved by
-    fixed-point iteration (the centripetal part is a ~1% correction)."""
+    fixed-point iteration (the centripetal part is a ~1% correction).  Remembered (a pure
+    function of its arguments): a release rig asks for it twice, the builder and
+    :func:`release_angle`."""
     d = stretched_length(L, k, n, s, M * g)
     for _ in range(50):
         d_new = stretched_length(L, k, n, s, M * g + M * v * v / arm(d, s))

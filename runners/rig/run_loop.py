@@ -73,19 +73,9 @@ def _settle_speed(settings: NumericalSettings, v_ref: float) -> float:
     return 0.1 * settings.arrest_fraction * v_ref
 
 
-def run(spec: SceneSpec, engine: str, settings: NumericalSettings | None = None,
-        log: RunLog | None = None, rig: Rig | None = None, kernel: str | None = None) -> RunResult:
-    """Run scene ``spec`` on the rig engine ``engine`` ('mujoco', 'mujoco-native',
-    'pybullet', 'pybullet-native') with numerical ``settings`` (default
-    :class:`NumericalSettings`) and an optional
-    :class:`stokes_cradle.runners.record.runlog.RunLog`; returns the
-    :class:`~stokes_cradle.runners.result.RunResult` with the scene's St, Ca, Re, Ce filled
-    in (:func:`stokes_cradle.scenes.scene_numbers.attach_numbers`), as ``cradle run`` prints
-    it.  ``rig`` overrides the rig built from the spec (tests: two-ball Newton's cradle, a
-    rotated doublet).  ``kernel`` 'python' | 'compiled' | None (compiled where built): who
-    takes the quiet steps (:func:`stokes_cradle.runners.engines.native.driver.compiled_loop`;
-    the same steps either way).  The public face is :func:`stokes_cradle.run`."""
-    wall0 = time.perf_counter()
+def check_rig_spec(spec: SceneSpec) -> None:
+    """What a rig engine refuses of a spec before anything is built (ParameterError): the
+    theory-only options ``published_factors=on`` and ``geometry=contact``."""
     if spec.get("published_factors"):
         # the source's factor of 2 sits in the centrifugal and Coriolis terms of its reduced
         # equations; a rig's rigid bodies follow Newton's laws and cannot carry it, and the
@@ -99,6 +89,22 @@ def run(spec: SceneSpec, engine: str, settings: NumericalSettings | None = None,
         raise ParameterError(
             "parameter geometry=contact is not allowed on a rig engine: the engine's spheres are at their real centre "
             "distance 4a + x; use --engine theory for the source's printed geometry (allowed values here: exact)")
+
+
+def run(spec: SceneSpec, engine: str, settings: NumericalSettings | None = None,
+        log: RunLog | None = None, rig: Rig | None = None, kernel: str | None = None) -> RunResult:
+    """Run scene ``spec`` on the rig engine ``engine`` ('mujoco', 'mujoco-native',
+    'pybullet', 'pybullet-native') with numerical ``settings`` (default
+    :class:`NumericalSettings`) and an optional
+    :class:`stokes_cradle.runners.record.runlog.RunLog`; returns the
+    :class:`~stokes_cradle.runners.result.RunResult` with the scene's St, Ca, Re, Ce filled
+    in (:func:`stokes_cradle.scenes.scene_numbers.attach_numbers`), as ``cradle run`` prints
+    it.  ``rig`` overrides the rig built from the spec (tests: two-ball Newton's cradle, a
+    rotated doublet).  ``kernel`` 'python' | 'compiled' | None (compiled where built): who
+    takes the quiet steps (:func:`stokes_cradle.runners.engines.native.driver.compiled_loop`;
+    the same steps either way).  The public face is :func:`stokes_cradle.run`."""
+    wall0 = time.perf_counter()
+    check_rig_spec(spec)
     settings = NumericalSettings() if settings is None else settings
     log = NullLog() if log is None else log
     info = engine_info(engine)
@@ -182,15 +188,17 @@ def run(spec: SceneSpec, engine: str, settings: NumericalSettings | None = None,
                                           beta_stop=beta_stop, strings=strings)
     if compiled is not None:
         coast = None
+    handed = False  # st is a state the compiled loop handed back: the Python iteration takes it
     try:
         while True:
-            if compiled is not None:
+            if compiled is not None and not handed:
                 n_c, st, why = compiled.advance(st, steps)
                 steps += n_c
                 if n_c:
                     kin_next = None
                 if why == "unstable":
                     fail(f"engine unstable: {compiled.unstable_message}", {"t": st.time, "step": steps}, st)
+            handed = False
             if coast is not None:
                 if coast.alive():
                     n_c, st, exc = _coast(coast, st, steps)
@@ -244,6 +252,19 @@ def run(spec: SceneSpec, engine: str, settings: NumericalSettings | None = None,
             if steps >= max_steps:
                 fail(f"step limit {settings.max_steps} reached before the outcome settled", {"t": t, "step": steps}, st)
             # ---- step (rejected and retried shorter if it would cross a film event: events.py)
+            if compiled is not None and compiled.reason != "crossed":
+                # the compiled loop takes the rest of this iteration and goes on ...
+                n_c, st_c, why = compiled.advance(st, steps, (kin, impulses, hit))
+                if n_c or why == "unstable":
+                    steps += n_c
+                    st = st_c
+                    kin_next = None
+                    if why == "unstable":
+                        fail(f"engine unstable: {compiled.unstable_message}", {"t": st.time, "step": steps}, st)
+                    handed = True
+                    continue
+                # ... unless its step would cross an event: then this code takes it and locates the event
+                # (as at a state it handed back because its step would cross one)
             vstar = post_impulse_speeds(kin, impulses) if hit else None
             dt = choose(kin, vstar)
             guards, G0 = guards_at(kin, vstar) if guards_at is not None else (None, 0.0)

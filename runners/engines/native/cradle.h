@@ -120,7 +120,7 @@ typedef struct {
      * try it, usable as _Coast.usable */
     int32_t coast_on, coast_usable, head_on_checked, head_on_valid;
     int32_t s_hold, n_cache, n_guards, n_rot;
-    int32_t n_set, coasting, has_snap, pad;
+    int32_t n_set, coasting, has_snap, resume;  /* resume: the state's transitions were Python's (below) */
     int32_t set_body[2 * CR_MAX_PAIRS];   /* PyBullet: bodies after_step put back on the arc, in order */
     int32_t cache_mask[CR_MAX_CACHE];
     int32_t guard_k[CR_MAX_GUARDS], guard_kind[CR_MAX_GUARDS];
@@ -151,6 +151,10 @@ typedef struct {
     cr_state st, st1;
     cr_kin kin[CR_MAX_PAIRS], kin1[CR_MAX_PAIRS];
     double vstar[CR_MAX_PAIRS];           /* the approach speeds the step's forces start from */
+    /* a resumed iteration (run->resume): Python took the state's film states and rebound
+     * impulses (kin holds its kinematics, v less the half-step lag), the kernel the rest */
+    double imp[CR_MAX_PAIRS], vpost[CR_MAX_PAIRS];
+    int32_t hit, pad3;
     double forces[6 * CR_MAX_BODIES];     /* the flat force list of the step (N, N m) */
     cr_string pb_strings[2 * CR_MAX_BODIES]; /* PyBullet: the strings the stepper applies */
     double applied[6 * CR_MAX_BODIES];    /* PyBullet: forces plus string forces, as PybulletStepper.step */
@@ -158,7 +162,11 @@ typedef struct {
     double snap_qpos[7 * CR_MAX_BODIES], snap_qvel[6 * CR_MAX_BODIES], snap_tm, snap_t;
     double backup_dt_prev, backup_dt_accepted;
     int32_t backup_s_hold, backup_head_on_checked;
-    int32_t log_row, pad2;                /* doubles per log row */
+    int32_t log_row, rg_init;             /* doubles per log row; the memo below set up */
+    /* rebound_gap_of: per pair the last speed asked and its gap (a pure memo, as rt.rg_v /
+     * rt.rg), and the speed-independent factor of x_r */
+    int32_t rg_has[CR_MAX_PAIRS], rg_crit[CR_MAX_PAIRS];
+    double rg_v[CR_MAX_PAIRS], rg_x[CR_MAX_PAIRS], rg_el[CR_MAX_PAIRS];
     double *log_rows;                     /* log_cap rows of log_row doubles */
 } cr_run;
 
@@ -181,6 +189,7 @@ double cr_dry_force(const cr_pair *pm, double xi, double dxi, double state, doub
 double cr_dry_damping(const cr_pair *pm, double xi);
 double cr_release_overlap(const cr_pair *pm, double state);
 double cr_rebound_gap(const cr_pair *pm, double v_n, int32_t *crit);
+double cr_rebound_gap_of(cr_run *run, int k, double v_n, int32_t *crit);
 int cr_lub_stops(const cr_pair *pm, double x, double speed, int has_target, double x_target);
 void cr_tangential_lubrication(const cr_pair *pm, cr_rt *rt, double x, const double n[3], const double ut[3],
                                double dt, double inv_dt, double *out, int bi, int bj);
@@ -203,8 +212,9 @@ int cr_mj_advance(cr_run *run, int64_t budget);  /* MuJoCo: steps until Python i
 /* cradle_forces.c: the pieces of one iteration */
 void cr_half_step_lags(cr_run *run, const cr_kin *kin, int pending, double *lags);
 int cr_forces(cr_run *run, double dt);   /* PairPhysics.forces_flat (no impulses): 0 = not supported */
-double cr_choose(const cr_run *run, const cr_kin *kin);
-void cr_guards_start(cr_run *run, const cr_kin *kin);
+double cr_choose(cr_run *run, const cr_kin *kin, const double *vstar);
+void cr_guards_start(cr_run *run, const cr_kin *kin, const double *vstar);
+void cr_post_impulse_speeds(const cr_run *run, const cr_kin *kin, const double *imp, double *out);
 double cr_guards_value(cr_run *run, const cr_kin *kin1);
 void cr_after_step(cr_run *run);         /* RotatingPairs.after_step on run->st -> run->st1 */
 

@@ -295,9 +295,28 @@ int cr_forces(cr_run *run, double dt) {
     inv_dt = 1.0 / dt;
     run->n_rot = 0;
     for (k = 0; k < run->n_pairs; k++) {
-        J[k] = 0.0;
+        J[k] = run->hit ? run->imp[k] : 0.0;
         vstar[k] = kin[k].v;
         is_rot[k] = 0;
+    }
+    if (run->hit) { /* velocity change of each body from the rebound impulses, then v_n* of all pairs */
+        double du[CR_MAX_BODIES][3];
+        memset(du, 0, sizeof(du));
+        for (k = 0; k < run->n_pairs; k++) {
+            const cr_pair *pm = &run->pair[k];
+            double Jk = run->imp[k];
+            int c;
+            if (Jk == 0.0) continue;
+            for (c = 0; c < 3; c++) {
+                du[pm->i][c] -= Jk * kin[k].n[c] / pm->Mi;
+                du[pm->j][c] += Jk * kin[k].n[c] / pm->Mj;
+            }
+        }
+        for (k = 0; k < run->n_pairs; k++) {
+            const cr_pair *pm = &run->pair[k];
+            const double *n = kin[k].n, *di = du[pm->i], *dj = du[pm->j];
+            vstar[k] -= (dj[0] - di[0]) * n[0] + (dj[1] - di[1]) * n[1] + (dj[2] - di[2]) * n[2];
+        }
     }
     for (k = 0; k < run->n_pairs; k++)
         if (run->pair[k].tangential && rotating(run, &run->pair[k], &run->rt[k])) {
@@ -324,7 +343,7 @@ int cr_forces(cr_run *run, double dt) {
         if (pm->bridge) F -= r->F_c;
         r->Fn_prev = r->F_n;
         if (is_rot[k]) {
-            r->F_n = r->Fn_prev = 0.0 * inv_dt + pm->m * cr_film_rate(pm, x) * vstar[k];
+            r->F_n = r->Fn_prev = (run->hit ? run->imp[k] : 0.0) * inv_dt + pm->m * cr_film_rate(pm, x) * vstar[k];
             F = 0.0;
         }
         if (F != 0.0) {
@@ -347,7 +366,31 @@ static double cover(double dist, double v, double g) {
     return 2.0 * dist / (v + sqrt(v * v + 4.0 * g * dist));
 }
 
-double cr_choose(const cr_run *run, const cr_kin *kin) {
+/* ReboundImpulses.post_impulse_speeds: every pair's approach speed after the impulses imp */
+void cr_post_impulse_speeds(const cr_run *run, const cr_kin *kin, const double *imp, double *out) {
+    double du[CR_MAX_BODIES][3];
+    int k;
+    memset(du, 0, sizeof(du));
+    for (k = 0; k < run->n_pairs; k++) {
+        const cr_pair *pm = &run->pair[k];
+        double J = imp[k];
+        int c;
+        if (J == 0.0) continue;
+        for (c = 0; c < 3; c++) {
+            du[pm->i][c] -= J * kin[k].n[c] / pm->Mi;
+            du[pm->j][c] += J * kin[k].n[c] / pm->Mj;
+        }
+    }
+    for (k = 0; k < run->n_pairs; k++) {
+        const cr_pair *pm = &run->pair[k];
+        const cr_rt *r = &run->rt[k];
+        const double *n = kin[k].n, *di = du[pm->i], *dj = du[pm->j];
+        double v0 = pm->tangential && r->has_n_prev != 0.0 ? r->v_n : kin[k].v;
+        out[k] = v0 - ((dj[0] - di[0]) * n[0] + (dj[1] - di[1]) * n[1] + (dj[2] - di[2]) * n[2]);
+    }
+}
+
+double cr_choose(cr_run *run, const cr_kin *kin, const double *vstar) {
     double dt, f = run->gap_fraction, v_ref = run->v_ref > 0.0 ? run->v_ref : 1.0;
     int k;
     if (run->fixed) return run->dt_fixed;
@@ -355,14 +398,14 @@ double cr_choose(const cr_run *run, const cr_kin *kin) {
     for (k = 0; k < run->n_pairs; k++) {
         const cr_pair *pm = &run->pair[k];
         const cr_rt *r = &run->rt[k];
-        double x = kin[k].x, v = kin[k].v, d;
+        double x = kin[k].x, v = vstar ? vstar[k] : kin[k].v, d;
         if (pm->kind == CR_WET) {
             double xr = pm->x_range;
             if (v > 0.0 && x > xr * (1.0 + ENGAGE_TOL)) {
                 d = (x - xr) / v;
             } else if (v > 0.0) {
                 int32_t crit;
-                double x_reb = cr_rebound_gap(pm, v, &crit), rem = x - x_reb, window = run->rebound_window * x_reb;
+                double x_reb = cr_rebound_gap_of(run, k, v, &crit), rem = x - x_reb, window = run->rebound_window * x_reb;
                 double g = r->g > 0.0 ? r->g : 0.0;
                 if (rem <= 0.0) {
                     d = run->landing_overshoot * x_reb / v;
@@ -428,14 +471,14 @@ static void add_guard(cr_run *run, int k, int kind, double sc, double c) {
     run->guard_c[g] = c;
 }
 
-void cr_guards_start(cr_run *run, const cr_kin *kin) {
+void cr_guards_start(cr_run *run, const cr_kin *kin, const double *vstar) {
     double tol = run->ev_tol, va = run->v_arrest;
     int k;
     run->n_guards = 0;
     for (k = 0; k < run->n_pairs; k++) {
         const cr_pair *pm = &run->pair[k];
         const cr_rt *r = &run->rt[k];
-        double x = kin[k].x, v = kin[k].v;
+        double x = kin[k].x, v = vstar ? vstar[k] : kin[k].v;
         if (pm->kind == CR_WET) {
             int32_t crit;
             double xr;
@@ -448,7 +491,7 @@ void cr_guards_start(cr_run *run, const cr_kin *kin) {
                 }
                 if (v <= va) continue;
             }
-            xr = cr_rebound_gap(pm, v > 0.0 ? v : 0.0, &crit);
+            xr = cr_rebound_gap_of(run, k, v > 0.0 ? v : 0.0, &crit);
             if (x > xr) {
                 double lo = 1e-3 * pm->x0;
                 add_guard(run, k, CR_G_REB, tol * (lo > xr ? lo : xr), 0.0);
@@ -492,7 +535,7 @@ double cr_guards_value(cr_run *run, const cr_kin *kin1) {
         if (kind == CR_G_REB) {
             int32_t crit;
             double vk = v[k];
-            val = (x - cr_rebound_gap(&run->pair[k], vk > 0.0 ? vk : 0.0, &crit)) / sc;
+            val = (x - cr_rebound_gap_of(run, k, vk > 0.0 ? vk : 0.0, &crit)) / sc;
         } else if (kind == CR_G_ENTRY || kind == CR_G_HARD) {
             val = (x - c) / sc;
         } else if (kind == CR_G_EXIT) {

@@ -133,6 +133,57 @@ double cr_rebound_gap(const cr_pair *pm, double v_n, int32_t *crit) {
     return best;
 }
 
+/* cr_rebound_gap of pair k of a run, remembered for the last speed (film.rebound_gap_of):
+ * the same arithmetic, with the speed-independent factor PI6 theta mu a^1.5 of x_r
+ * computed once (the product is left-associative, so the bits are the same) */
+double cr_rebound_gap_of(cr_run *run, int k, double v_n, int32_t *crit) {
+    const cr_pair *pm = &run->pair[k];
+    double v, q, dp, x_gt, best;
+    if (!run->rg_init) {
+        int p;
+        for (p = 0; p < run->n_pairs; p++) {
+            const cr_pair *pp = &run->pair[p];
+            run->rg_has[p] = 0;
+            if (pp->elastic) {
+                double theta = 2.0 * (1.0 - pp->nu * pp->nu) / (CR_PI * pp->E);
+                run->rg_el[p] = PI6 * theta * pp->mu * pow(pp->a, 1.5);
+            }
+        }
+        run->rg_init = 1;
+    }
+    if (run->rg_has[k] && run->rg_v[k] == v_n) {
+        *crit = run->rg_crit[k];
+        return run->rg_x[k];
+    }
+    v = v_n > 0.0 ? v_n : 0.0;
+    q = 3.0 * pm->mu * pm->a * v;
+    dp = pm->p_gt - P_ATM;
+    if (pm->x_gt_exact) {
+        double X2 = pm->x_max * pm->x_max;
+        x_gt = q > 0.0 ? sqrt(q * X2 / (dp * X2 + q)) : 0.0;
+    } else {
+        x_gt = sqrt(q / dp);
+    }
+    best = pm->x_b;
+    *crit = CR_ROUGHNESS;
+    if (x_gt > best) {
+        best = x_gt;
+        *crit = CR_GLASS;
+    }
+    if (pm->elastic) {
+        double x_r = pow(run->rg_el[k] * v / sqrt(2.0), 0.4);
+        if (x_r > best) {
+            best = x_r;
+            *crit = CR_ELASTO;
+        }
+    }
+    run->rg_has[k] = 1;
+    run->rg_v[k] = v_n;
+    run->rg_x[k] = best;
+    run->rg_crit[k] = *crit;
+    return best;
+}
+
 /* Would lubrication alone stop the pair before it gets to x_target (approach), or out to
  * min(x_f, x_max) (rebound: has_target 0)? */
 int cr_lub_stops(const cr_pair *pm, double x, double speed, int has_target, double x_target) {

@@ -108,18 +108,18 @@ static int coast_state(cr_run *run) {
 /* ---------------------------------------------------------------- film bookkeeping */
 /* FilmStates._wet at a state of a wet pair that engaged or is in its range: 1 if nothing
  * happens (the approach leg's rebound gap is recorded), 0 if Python changes its state */
-static int wet_quiet(const cr_run *run, const cr_pair *pm, cr_rt *r, double x, double v) {
+static int wet_quiet(cr_run *run, int k, const cr_pair *pm, cr_rt *r, double x, double v) {
     double va = run->v_arrest, x_reb;
     int32_t crit;
     int film = (int)r->film;
     if (r->engaged == 0.0) return 0; /* it engages here */
     if (film != CR_APPROACH && v > 0.0 && x < pm->x_f) {
-        x_reb = cr_rebound_gap(pm, v, &crit);
+        x_reb = cr_rebound_gap_of(run, k, v, &crit);
         if (x <= x_reb) return 0; /* rebound (or held together) from a stuck/rebounding/separated pair */
     }
     if (film == CR_APPROACH) {
         if (v > 0.0) {
-            x_reb = cr_rebound_gap(pm, v, &crit);
+            x_reb = cr_rebound_gap_of(run, k, v, &crit);
             r->x_reb = x_reb;
             r->crit = crit;
         } else {
@@ -219,7 +219,7 @@ static int transitions_quiet(cr_run *run) {
         }
         if (pm->kind == CR_WET) {
             if (!engaged && !(x <= pm->x_range * (1.0 + 1e-5) && v > va)) continue;
-            if (!wet_quiet(run, pm, r, x, v)) return 0;
+            if (!wet_quiet(run, k, pm, r, x, v)) return 0;
         } else if (pm->kind == CR_DRY) {
             if (!dry_quiet(run, pm, r, x, v)) return 0;
         } else { /* hard */
@@ -327,6 +327,26 @@ int cr_kernel_begin(cr_run *run) {
     run->n_guards = 0;
     run->n_rot = 0;
     run->n_set = 0;
+    if (run->resume) { /* Python took this state's film states and impulses: the rest of its iteration */
+        const double *vs = NULL;
+        run->resume = 0;
+        memcpy(run->rt_backup, run->rt, sizeof(cr_rt) * run->n_pairs);
+        run->backup_dt_prev = run->dt_prev;
+        run->backup_dt_accepted = run->dt_accepted;
+        run->backup_s_hold = run->s_hold;
+        run->backup_head_on_checked = run->head_on_checked;
+        if (run->hit) {
+            cr_post_impulse_speeds(run, run->kin, run->imp, run->vpost);
+            vs = run->vpost;
+        }
+        run->dt = cr_choose(run, run->kin, vs);
+        cr_guards_start(run, run->kin, vs);
+        q = cr_forces(run, run->dt);
+        run->hit = 0;
+        if (!q) return hand_back(run, CR_UNSUPPORTED);
+        if (run->logging) log_row(run);
+        goto prepared;
+    }
     if (run->coast_on) {
         if (!coast_alive(run))
             run->coast_on = 0;
@@ -356,8 +376,8 @@ int cr_kernel_begin(cr_run *run) {
     if (settled(run)) return hand_back(run, CR_SETTLED);
     if (st->t >= run->t_max) return hand_back(run, CR_TIME);
     if (run->steps >= run->max_steps) return hand_back(run, CR_STEPS);
-    run->dt = cr_choose(run, run->kin);
-    cr_guards_start(run, run->kin);
+    run->dt = cr_choose(run, run->kin, NULL);
+    cr_guards_start(run, run->kin, NULL);
     if (!cr_forces(run, run->dt)) return hand_back(run, CR_UNSUPPORTED);
     if (run->logging) log_row(run);
 prepared:

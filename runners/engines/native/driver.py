@@ -82,8 +82,11 @@ class CompiledLoop:
         self._state = (C.c_double * layout.STATE_DOUBLES).from_buffer(r, layout.Run.st.offset)
         self._state1 = (C.c_double * layout.STATE_DOUBLES).from_buffer(r, layout.Run.st1.offset)
         self._rts = (C.c_double * (layout.RT_DOUBLES * layout.MAX_PAIRS)).from_buffer(r, layout.Run.rt.offset)
+        self._kin = (C.c_double * (8 * layout.MAX_PAIRS)).from_buffer(r, layout.Run.kin.offset)
+        self._imp = (C.c_double * layout.MAX_PAIRS).from_buffer(r, layout.Run.imp.offset)
         self._ref = C.byref(r)
-        self._cached = 0  # entries of phys._coupled_info (two-film groups) mirrored in C
+        self._cached = 0  # entries of phys._coupled_info mirrored in C (two-film groups: _n_cache)
+        self._n_cache = 0
         # logging: rows buffered in C, flushed to log.step in order (the same calls as the Python loop's)
         self._spins = bool(spins)
         if log is not None:
@@ -113,8 +116,20 @@ class CompiledLoop:
         self.unstable_message = ""
 
     # ------------------------------------------------------------ entry and exit
-    def _enter(self, st, steps: int) -> None:
+    def _enter(self, st, steps: int, resume) -> None:
         r, phys, n = self.run, self.phys, self.phys.n
+        if resume is not None:  # Python took the state's film states and impulses: C the rest of the iteration
+            kin, impulses, hit = resume
+            flat = []
+            for x, nn, v, u_t in kin:
+                flat.append(x)
+                flat += nn
+                flat.append(v)
+                flat += u_t if u_t is not None else (0.0, 0.0, 0.0)
+            self._kin[:len(flat)] = flat
+            r.resume, r.hit = 1, bool(hit)
+            if hit:
+                self._imp[:len(impulses)] = impulses
         buf = self._state
         buf[0] = st.time
         p0, u0, w0 = layout.POS0, layout.VEL0, layout.ANG0
@@ -141,7 +156,7 @@ class CompiledLoop:
             for c, ((p, q), A) in enumerate(pairs):
                 r.cache_mask[c] = (1 << p) | (1 << q)
                 r.cache_A[c][0], r.cache_A[c][1], r.cache_A[c][2], r.cache_A[c][3] = A[0][0], A[0][1], A[1][0], A[1][1]
-            r.n_cache = len(pairs)
+            r.n_cache = self._n_cache = len(pairs)
             self._cached = len(info)
         if self.backend == "mujoco":
             s = self.stepper
@@ -158,7 +173,8 @@ class CompiledLoop:
                 s._dt, s._dtm = r.dt_cur, r.dtm
         if n == 0 and r.reason != layout.UNSTABLE:
             return  # nothing changed (the kernel put the runtimes back)
-        rts, N = self._rts[:], layout.RT_DOUBLES
+        N = layout.RT_DOUBLES
+        rts = self._rts[:N * len(self._kinds)]
         for k, (rt, (kind, history, tangential, lub)) in enumerate(zip(phys.rt, self._kinds)):
             layout.unpack_rt(rts[k * N:(k + 1) * N], rt, kind, history, tangential, lub)
         phys._dt_prev, phys._dt_accepted, phys.s_hold = r.dt_prev, r.dt_accepted, r.s_hold
@@ -168,15 +184,18 @@ class CompiledLoop:
             if r.head_on_valid:
                 P = r.n_pairs
                 phys._head_on_A = [[r.head_on_A[a * P + b] for b in range(P)] for a in range(P)]
-        info = phys._coupled_info
-        known = {(1 << key[0]) | (1 << key[1]) for key in info if len(key) == 2}
-        for c in range(r.n_cache):
-            mask = r.cache_mask[c]
-            if mask not in known:
-                p, q = [k for k in range(r.n_pairs) if mask >> k & 1]
-                A = r.cache_A[c]
-                info[(p, q)] = [[A[0], A[1]], [A[2], A[3]]]
-        self._cached = len(info)
+        n_cache = r.n_cache
+        if n_cache != self._n_cache:  # the kernel cached a two-film coupling matrix: Python's cache gets it too
+            info = phys._coupled_info
+            known = {(1 << key[0]) | (1 << key[1]) for key in info if len(key) == 2}
+            for c in range(n_cache):
+                mask = r.cache_mask[c]
+                if mask not in known:
+                    p, q = [k for k in range(r.n_pairs) if mask >> k & 1]
+                    A = r.cache_A[c]
+                    info[(p, q)] = [[A[0], A[1]], [A[2], A[3]]]
+            self._cached = len(info)
+            self._n_cache = n_cache
         if self.backend == "mujoco":
             s = self.stepper
             s._t, s._tm = r.t, r.tm
@@ -185,11 +204,10 @@ class CompiledLoop:
     def state(self) -> BodyState:
         """The BodyState the kernel holds (the last accepted step's, corrected by the rotating
         frame as the Python loop's after_step does, or the one before a failed step)."""
-        v, nb = self._state[:], self.phys.n
-        p0, u0, w0 = layout.POS0, layout.VEL0, layout.ANG0
-        return BodyState(v[0], [tuple(v[p0 + 3 * b:p0 + 3 * b + 3]) for b in range(nb)],
-                         [tuple(v[u0 + 3 * b:u0 + 3 * b + 3]) for b in range(nb)],
-                         [tuple(v[w0 + 3 * b:w0 + 3 * b + 3]) for b in range(nb)])
+        v, n3 = self._state[:], 3 * self.phys.n
+        P, U, W = v[layout.POS0:layout.POS0 + n3], v[layout.VEL0:layout.VEL0 + n3], v[layout.ANG0:layout.ANG0 + n3]
+        return BodyState(v[0], list(zip(P[0::3], P[1::3], P[2::3])), list(zip(U[0::3], U[1::3], U[2::3])),
+                         list(zip(W[0::3], W[1::3], W[2::3])))
 
     def _flush_rows(self) -> None:
         """The buffered log rows as log.step calls (pair quantities as PairPhysics.pair_quantities)."""
@@ -224,12 +242,19 @@ class CompiledLoop:
         r.log_n = 0
 
     # ------------------------------------------------------------ advancing
-    def advance(self, st, steps: int):
+    def advance(self, st, steps: int, resume=None):
         """Quiet steps from state ``st`` (``steps`` taken so far): returns (steps taken, the
         state reached, why it stopped: a :data:`layout.REASONS` word).  'unstable': the engine
         failed in the step from the state returned (MuJoCo reset its data, PyBullet's state
-        went non-finite), its message in :attr:`unstable_message`."""
-        self._enter(st, steps)
+        went non-finite), its message in :attr:`unstable_message`.
+
+        ``resume`` = (kin, impulses, hit): the Python loop took the film states and rebound
+        impulses of the iteration at ``st`` (``kin`` as transitions left it); the kernel
+        takes the rest of that iteration - dt, guards, forces, the step - and goes on.  If
+        that step would cross an event (or is one the kernel does not take), nothing is
+        changed and it returns (0, st, 'crossed' / 'unsupported'): the Python loop takes the
+        step itself and locates the event."""
+        self._enter(st, steps, resume)
         r = self.run
         total = 0
         try:

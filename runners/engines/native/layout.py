@@ -109,7 +109,7 @@ class Run(C.Structure):
     _fields_ = (_ints("n_bodies", "n_pairs", "scene", "strings", "fixed", "coupled", "bridged", "logging",
                       "reason", "bad_pair", "scaled", "log_cap", "log_n", "n_strings", "spins", "n_lub",
                       "coast_on", "coast_usable", "head_on_checked", "head_on_valid", "s_hold", "n_cache", "n_guards",
-                      "n_rot", "n_set", "coasting", "has_snap", "pad")
+                      "n_rot", "n_set", "coasting", "has_snap", "resume")
                 + [("set_body", _I * (2 * MAX_PAIRS)), ("cache_mask", _I * MAX_CACHE), ("guard_k", _I * MAX_GUARDS),
                    ("guard_kind", _I * MAX_GUARDS), ("rot", _I * MAX_PAIRS)]
                 + _doubles("dt_fixed", "dt_coarse", "gap_fraction", "rebound_window", "landing_overshoot",
@@ -123,12 +123,14 @@ class Run(C.Structure):
                 + [("m", C.c_void_p), ("d", C.c_void_p), ("mj_step", C.c_void_p),
                    ("pair", Pair * MAX_PAIRS), ("rt", Rt * MAX_PAIRS), ("rt_backup", Rt * MAX_PAIRS),
                    ("st", State), ("st1", State), ("kin", Kin * MAX_PAIRS), ("kin1", Kin * MAX_PAIRS),
-                   ("vstar", _D * MAX_PAIRS), ("forces", _D * (6 * MAX_BODIES)), ("pb_strings", String * (2 * MAX_BODIES)),
+                   ("vstar", _D * MAX_PAIRS), ("imp", _D * MAX_PAIRS), ("vpost", _D * MAX_PAIRS), ("hit", _I),
+                   ("pad3", _I), ("forces", _D * (6 * MAX_BODIES)), ("pb_strings", String * (2 * MAX_BODIES)),
                    ("applied", _D * (6 * MAX_BODIES)), ("dt", _D),
                    ("snap_qpos", _D * (7 * MAX_BODIES)), ("snap_qvel", _D * (6 * MAX_BODIES)), ("snap_tm", _D),
                    ("snap_t", _D), ("backup_dt_prev", _D), ("backup_dt_accepted", _D)]
-                + _ints("backup_s_hold", "backup_head_on_checked", "log_row", "pad2")
-                + [("log_rows", C.POINTER(_D))])
+                + _ints("backup_s_hold", "backup_head_on_checked", "log_row", "rg_init")
+                + [("rg_has", _I * MAX_PAIRS), ("rg_crit", _I * MAX_PAIRS), ("rg_v", _D * MAX_PAIRS),
+                   ("rg_x", _D * MAX_PAIRS), ("rg_el", _D * MAX_PAIRS), ("log_rows", C.POINTER(_D))])
 
 
 def sizes() -> dict:
