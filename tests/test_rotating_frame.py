@@ -102,7 +102,9 @@ def test_free_oblique_pair_conserves_momentum(engine, monkeypatch):
 
     monkeypatch.setattr(cls, "step", recording_step)
     spec = resolve(*SRS_CASES["beads-30deg"][:2], SRS_CASES["beads-30deg"][2])
-    r = run(spec, engine)
+    # the recording stepper sees the steps the Python loop takes (the compiled loop takes the
+    # same steps from C: tests/test_native_loop.py)
+    r = run(spec, engine, kernel="python")
     assert r.outcome == "SRS" and len(states) == r.steps
     rig = rig_from_spec(spec)
     M = [s.mass for s in rig.spheres]
