@@ -140,13 +140,27 @@ def _stretched_length(L: float, k: float, n: int, s: float, load: float) -> floa
     if s == 0.0:
         return L + load / (n * k)
 
-    def f(d):
-        return n * k * (d - L) * math.sqrt(d * d - s * s) / d - load
-
-    hi = L + load / (n * k) * (L / math.sqrt(L * L - s * s)) * 2.0 + 1e-12
-    while f(hi) < 0.0:
+    # _root(f, L, hi) with f(d) = n k (d - L) h(d)/d - load inlined (the same arithmetic and
+    # steps, so the same root to the bit; a release rig solves this ~60 times)
+    nk, s2, sqrt = n * k, s * s, math.sqrt
+    hi = L + load / nk * (L / sqrt(L * L - s2)) * 2.0 + 1e-12
+    while nk * (hi - L) * sqrt(hi * hi - s2) / hi - load < 0.0:
         hi = L + 2.0 * (hi - L)
-    return _root(f, L, hi)
+    lo = L
+    f_lo = nk * (lo - L) * sqrt(lo * lo - s2) / lo - load
+    neg_lo = f_lo < 0.0
+    for _ in range(2000):
+        mid = 0.5 * (lo + hi)
+        if mid <= lo or mid >= hi:
+            break
+        f_mid = nk * (mid - L) * sqrt(mid * mid - s2) / mid - load
+        if f_mid == 0.0:
+            return mid
+        if (f_mid < 0.0) == neg_lo:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
 
 
 def arm(d: float, s: float) -> float:

@@ -12,7 +12,9 @@ On the same model and the same dt sequence (recorded from one run of the loop):
   only (from ``log.begin`` to ``log.end``: the model build and the result record excluded),
   on the Python loop (``kernel='python'``, the reference);
 - ``compiled_us``: the same on the compiled loop (``kernel='compiled'``, the same steps;
-  None where it is not built);
+  None where it is not built); ``kernel_us``: the compiled loop's own steps timed inside
+  the kernel (the iterations the Python code takes left out: events, located steps), per
+  step, and ``kernel_ratio`` that over the bare step;
 - ``phases_us``: the loop's time per step by phase, from one more run with every phase
   wrapped in a timer (the timer's own cost, calibrated, subtracted): ``state`` (read the
   bodies), ``checks`` (finite state, kinetic energy), ``kinematics``, ``transitions`` (film
@@ -177,6 +179,28 @@ def _loop_time(spec, engine, settings, rig, kernel="python"):
     return clock.t1 - clock.t0, res
 
 
+def _compiled_time(spec, engine, settings, rig):
+    """(loop seconds, seconds inside the kernel's stepping, steps it took there) of one
+    compiled run (the loop instance is caught as it is made)."""
+    from stokes_cradle.runners.engines.native import driver
+
+    made = []
+    init0 = driver.CompiledLoop.__init__
+
+    def init(self, *a, **kw):
+        init0(self, *a, **kw)
+        made.append(self)
+
+    p = _Patch()
+    p.set(driver.CompiledLoop, "__init__", init)
+    try:
+        loop, res = _loop_time(spec, engine, settings, rig, "compiled")
+    finally:
+        p.undo()
+    k = made[0] if made else None
+    return loop, (k.kernel_seconds if k else float("nan")), res.extra["kernel"].get("compiled_steps", 0)
+
+
 def _timer_overhead() -> float:
     """Seconds a phase timer adds *inside its own timed window* per call: the recorded time
     of an empty function (one clock read and the forwarded call; the rest of the timer's
@@ -282,15 +306,18 @@ def measure_step_cost(spec, engine: str = "mujoco", n: int = 5, settings: Numeri
     from stokes_cradle.runners.engines.native.driver import availability
 
     compiled = availability(engine_info(engine).backend, engine_info(engine).native)[0]
-    best_bare = best_face = best_loop = best_compiled = float("inf")
+    best_bare = best_face = best_loop = best_compiled = best_kernel = float("inf")
+    kernel_steps = 0
     for _ in range(max(1, n)):  # interleaved: the machine load affects all alike
         b, f = _bare(engine, rig, dts, 1)
         best_bare, best_face = min(best_bare, b), min(best_face, f)
         loop, _ = _loop_time(spec, engine, settings, rig)
         best_loop = min(best_loop, loop)
         if compiled:
-            loop, _ = _loop_time(spec, engine, settings, rig, "compiled")
+            loop, kt, kernel_steps = _compiled_time(spec, engine, settings, rig)
             best_compiled = min(best_compiled, loop)
+            if kernel_steps:
+                best_kernel = min(best_kernel, kt / kernel_steps)
     over = _timer_overhead()
     best_acc, best_total, coast_steps = None, float("inf"), 0
     for _ in range(max(1, min(n, 3))):
@@ -313,6 +340,10 @@ def measure_step_cost(spec, engine: str = "mujoco", n: int = 5, settings: Numeri
         "injected_us": best_loop * us, "ratio": best_loop / best_bare, "face_ratio": best_face / best_bare,
         "compiled_us": best_compiled * us if compiled else None,
         "compiled_ratio": best_compiled / best_bare if compiled else None,
+        # the steps the kernel took, timed inside it (no Python iteration: events, located steps)
+        "kernel_us": best_kernel * 1e6 if compiled and kernel_steps else None,
+        "kernel_ratio": best_kernel / (best_bare / steps) if compiled and kernel_steps else None,
+        "kernel_steps": kernel_steps,
         "engine_us": best_bare * us, "phases_us": phases, "phase_calls": calls, "timer_us": over * 1e6,
         "coast_steps": coast_steps,
     }

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import ctypes as C
 from itertools import chain
+from time import perf_counter
 
 from stokes_cradle.runners.engines.native import layout, loader
 from stokes_cradle.runners.engines.stepper import BodyState
@@ -114,6 +115,10 @@ class CompiledLoop:
                              if r.n_strings else self._forces)  # no strings: the load is the pair forces
         self.reason = ""
         self.unstable_message = ""
+        #: seconds spent stepping in the kernel (MuJoCo: in C; PyBullet: the kernel's step loop,
+        #: engine calls included), and the steps taken there: what `cradle bench` section c
+        #: sets against a bare engine step
+        self.kernel_seconds = 0.0
 
     # ------------------------------------------------------------ entry and exit
     def _enter(self, st, steps: int, resume) -> None:
@@ -259,10 +264,12 @@ class CompiledLoop:
         total = 0
         try:
             while True:
+                t0 = perf_counter()
                 if self.backend == "mujoco":
                     n = self.lib.cr_mj_advance(self._ref, 1 << 62)
                 else:
                     n = self._advance_pybullet()
+                self.kernel_seconds += perf_counter() - t0
                 total += n
                 if r.log_n:
                     self._flush_rows()
