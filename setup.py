@@ -60,10 +60,12 @@ class OptionalBuildExt(build_ext):
 
 def _extension() -> Extension:
     inc = _mujoco_include()
-    sources = [os.path.join(NATIVE, f) for f in ("cradle_kernels.c", "cradle_turning.c", "cradle_forces.c", "cradle_loop.c",
-                                                     "cradle_mujoco.c", "cradle_module.c")]
+    sources = [os.path.join(NATIVE, f) for f in ("cradle_kernels.c", "cradle_turning.c", "cradle_forces.c",
+                                                     "cradle_events.c", "cradle_loop.c", "cradle_mujoco.c",
+                                                     "cradle_module.c")]
     macros = [("CR_WITH_MUJOCO", "1")] if inc else []
-    args = [] if sys.platform == "win32" else ["-O2", "-std=c11", "-ffp-contract=off", "-fno-fast-math"]
+    args = [] if sys.platform == "win32" else ["-O2", "-std=c11", "-ffp-contract=off", "-fno-fast-math",
+                                                "-Werror=implicit-function-declaration"]
     return Extension(
         "stokes_cradle.runners.engines.native._cradle", sources=sources, depends=[os.path.join(NATIVE, "cradle.h")],
         include_dirs=[NATIVE] + ([inc] if inc else []), define_macros=macros, extra_compile_args=args,

@@ -1,5 +1,6 @@
 /* The compiled step loop of stokes-cradle (issue 12): data layout shared by the kernels
- * (cradle_kernels.c, cradle_turning.c), the step kernel (cradle_loop.c, cradle_forces.c),
+ * (cradle_kernels.c, cradle_turning.c), the step kernel (cradle_loop.c, cradle_forces.c,
+ * cradle_events.c),
  * the MuJoCo driver (cradle_mujoco.c) and the Python side (runners/engines/native/layout.py
  * mirrors every struct with ctypes; the loader refuses a library whose CR_LAYOUT or struct
  * sizes differ).
@@ -204,12 +205,12 @@ void cr_tp_step(const cr_pair *pm, cr_rt *rt, const double *const s0[4], const d
                 const double n0[3], double v0, double dt, int separating, double *out12, double *v1,
                 double *g_mid, double *cross14, int *crossed);
 
-/* ---- the step kernel (cradle_loop.c, cradle_forces.c) and the MuJoCo driver (cradle_mujoco.c) */
+/* ---- the step kernel (cradle_loop.c, cradle_forces.c, cradle_events.c) and the MuJoCo driver (cradle_mujoco.c) */
 int cr_kernel_begin(cr_run *run);        /* run->st filled: 1 = step prepared (dt, forces), 0 = Python */
 int cr_kernel_after(cr_run *run);        /* run->st1 filled: 1 = step accepted (committed), 0 = crossed */
 void cr_kernel_restore(cr_run *run);     /* the runtimes back to the start of the iteration */
 int cr_mj_advance(cr_run *run, int64_t budget);  /* MuJoCo: steps until Python is needed */
-/* cradle_forces.c: the pieces of one iteration */
+/* cradle_forces.c, cradle_events.c: the pieces of one iteration */
 void cr_half_step_lags(cr_run *run, const cr_kin *kin, int pending, double *lags);
 int cr_forces(cr_run *run, double dt);   /* PairPhysics.forces_flat (no impulses): 0 = not supported */
 double cr_choose(cr_run *run, const cr_kin *kin, const double *vstar);
