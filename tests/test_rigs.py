@@ -139,3 +139,30 @@ def test_targets_start_at_equilibrium(Stepper):
         assert tens[2] == pytest.approx(rig.meta["static_tension"], rel=1e-6)
     finally:
         s.close()
+
+
+def test_remembered_geometry_gives_the_rig_it_computes():
+    """The rig builder remembers the pure functions of the geometry that a sweep asks for
+    again (the largest release speed, the static and the moving stretch): a rig built with
+    the memos warm is the rig built from nothing, field for field, whatever was built in
+    between (no process-global state changes a result), and a remembered release speed is
+    the computed one to the bit."""
+    from stokes_cradle.scenes import rig_builder as rb
+
+    specs = [_spec(n, p, o) for n, p, o in ALL if _spec(n, p, o).get("start") == "release"][:12]
+    specs += [resolve("stokes-cradle", None, {"v_imp": v}) for v in (0.6, 1.38, 2.0)]
+
+    def clear():
+        for f in (rb._max_release_speed, rb._moving_length, rb._stretched_length):
+            f.cache_clear()
+
+    cold = []
+    for spec in specs:
+        clear()
+        cold.append(rb.rig_from_spec(spec))
+    warm = [rb.rig_from_spec(spec) for spec in reversed(specs)][::-1]
+    assert warm == cold
+    assert rb._max_release_speed.cache_info().hits > 0
+    for L, k, M in ((1.0, 1200.0, 0.067), (0.4, 300.0, 0.12), (3.0, 5e4, 0.2)):
+        assert rb.max_release_speed(L, k, 2, rb.PIVOT_HALF_SPACING, M, rb.G) == \
+            rb._max_release_speed.__wrapped__(L, k, 2, rb.PIVOT_HALF_SPACING, M, rb.G)
