@@ -294,6 +294,10 @@ def cmd_demo(args) -> int:
 def cmd_bench(args) -> int:
     from stokes_cradle.runners.bench.sections import main as bench_main
 
+    from stokes_cradle.runners.bench.work_precision import cli_bench
+
+    if args.work_precision or args.scene or args.engine or args.out:
+        return cli_bench(args)
     sections = args.sections
     if sections is not None and (not sections or set(sections) - set("abcdefg")):
         raise UsageError(f"option --sections={shown(sections)!r} is not allowed: letters from abcdefg")
@@ -428,12 +432,23 @@ def build_parser() -> argparse.ArgumentParser:
     p = _sub(sub, "bench", "speed and error benchmarks (prints figures)",
              "Measure speed and accuracy side by side in one process and print the figures (README: Speed and "
              "accuracy). Wall times are noisy on a shared machine: read the ratios.",
-             "  cradle bench --quick\n  cradle bench --sections cd\n  cradle bench --smoke --json")
+             "  cradle bench --quick\n  cradle bench --sections cd\n  cradle bench --smoke --json\n"
+             "  cradle bench --work-precision --quick\n"
+             "  cradle bench --work-precision --scene wet-pair --engine mujoco --out wp")
     p.add_argument("--quick", action="store_true", help="small sizes: under a minute in all")
     p.add_argument("--smoke", action="store_true", help="tiny sizes: checks that every section runs")
     p.add_argument("--sections", help="a subset of abcdefg: a wet closed form vs ODE, b oblique batch vs ODE, "
                    "c step cost, d every preset on both engines, e accuracy vs cost, f logging cost, "
                    "g sweep points per second (in-process, pool, Dask)")
+    p.add_argument("--work-precision", action="store_true",
+                   help="error against cost at hard points, per engine, loop and ladder of settings: CSV tables "
+                        "and PNG work-precision diagrams in --out (README: Work-precision diagrams)")
+    p.add_argument("--scene", action="append", metavar="S", help="with --work-precision: a scene or case name "
+                   "(repeatable; default every case, --quick the quick ones)")
+    p.add_argument("--engine", action="append", metavar="E", help="with --work-precision: theory, mujoco, "
+                   "pybullet, mujoco-native or pybullet-native (repeatable; default all)")
+    p.add_argument("--out", metavar="DIR", help="with --work-precision: folder for the tables and diagrams "
+                   "(default ./work-precision)")
     _json_arg(p)
     p.set_defaults(func=cmd_bench)
     from stokes_cradle.runners.sweep.cli_commands import add_parsers as add_sweep_parsers
