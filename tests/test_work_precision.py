@@ -40,7 +40,7 @@ def test_quick_runs_every_quick_case_on_every_engine_and_writes_its_files(quick)
     assert set(df["case"]) == set(cases)
     for case in cases:
         assert set(df.loc[df["case"] == case, "engine"]) == set(wp.ENGINES), case
-        assert (out / f"{case.replace('*', 'star')}.png").stat().st_size > 10_000
+        assert (out / f"{case}.png").stat().st_size > 10_000
     table = (out / "work_precision.csv").read_text().splitlines()
     assert len(table) == len(df) + 1 and "err_velocity" in table[0] and "cpu_s" in table[0]
     assert (out / "work_precision_orders.csv").exists() and (out / "defaults.png").exists()
@@ -76,15 +76,15 @@ def test_wet_pair_near_critical_converges_to_the_closed_form(quick):
     """The free wet pair at 1.01 St* against the closed form (docs/physics.md section 4;
     strings off, so the rig carries exactly the closed form's physics): the rig's e_w
     converges (first order: the event band and the landing on the rebound gap scale with
-    h; measured order 0.9), to below 1e-5 at h = 1/16 from ~4e-5 at the default, with the
-    outcome word right at every point; the theory's ODE at its default rtol 1e-10 is within
+    h; measured order 0.9), to below 1e-5 at h = 1/16 (measured 2.6e-6; 3.8e-5 at the
+    default), with the outcome word right at every point; the theory's ODE at its default rtol 1e-10 is within
     1e-7 of the closed form (its e_w is steep here: de_w/dSt ~ 3)."""
     df, _, _ = quick
-    g = _line(df, "wet-pair-St*", "mujoco", "uniform")
+    g = _line(df, "wet-pair-1.01St", "mujoco", "uniform")
     assert g["outcome_ok"].all() and (g["ref_outcome"] == "bounce").all()
     assert g["order_e"].iloc[0] > 0.6
-    assert g["err_e"].iloc[-1] < 1e-5 < g.loc[g["is_default"], "err_e"].iloc[0]
-    ode = _line(df, "wet-pair-St*", "theory", "ode_rtol")
+    assert g["err_e"].iloc[-1] < 1e-5 and g["err_e"].iloc[-1] < g["err_e"].iloc[0] / 4
+    ode = _line(df, "wet-pair-1.01St", "theory", "ode_rtol")
     assert ode.loc[ode["is_default"], "err_e"].iloc[0] < 1e-7
 
 

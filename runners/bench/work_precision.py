@@ -152,6 +152,8 @@ def _point(case, spec, ref, engine, kernel, ladder: Ladder, value, fn, sz, group
     row.update(status="ok", note="", cpu_s=cpu, wall_s=wall, repeats=n, steps=int(r.steps), outcome=r.outcome,
                kernel_used=(r.extra or {}).get("kernel", row["kernel"]), **errors(r, ref, case),
                **_accuracy_fields(r, case))
+    if group == "verified" and row.get("acc_steps"):  # the cost of a verified run is every level's
+        row.update(reported_steps=row["steps"], steps=int(row["acc_steps"]))
     return row
 
 

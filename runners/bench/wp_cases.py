@@ -173,7 +173,7 @@ CASES: tuple[Case, ...] = (
          "the rig's FA->FS transition (the theory's FA/RNC lies at 1.36 m/s)",
          "rig", "e_w", ladders=("film_steps", "gap_fraction", "event_tolerance"), fixed=(1e-4, 3e-5, 1e-5, 3e-6),
          theory=("model",)),
-    Case("wet-pair-St*", "wet-pair", None, {"St": "1.01*St*", "strings": "off"},
+    Case("wet-pair-1.01St", "wet-pair", None, {"St": "1.01*St*", "strings": "off"},
          "wet pair at 1.01 St* (free pair)", "e_w is steep just above St* (de_w/dSt ~ 3)",
          "closed-form", "e_w", ladders=("event_tolerance", "gap_fraction", "rebound_window"),
          fixed=(1e-4, 1e-5, 1e-6, 3e-7),

@@ -151,11 +151,16 @@ def plot_accuracy(df, path: Path) -> Path | None:
                 x, y = _y(gg[true]), _y(gg[est])
                 ax.plot(x, y, ls="none", marker=mk, color=cmap[j % len(cmap)], ms=6, mfc="none" if mk == "s" else None,
                         label=f"{case} ({engine})")
+                for xi, yi, t in zip(x, y, gg["value"]):
+                    ax.annotate(f"{float(t):g}", (xi, yi), fontsize=6, xytext=(3, 2), textcoords="offset points",
+                                color="#555555")
                 lo, hi = min(lo, *x, *y), max(hi, *x, *y)
         if hi > 0:
-            lo = max(lo, ERROR_FLOOR)
+            lo, hi = max(lo, ERROR_FLOOR) / 2.0, hi * 2.0
             ax.plot([lo, hi], [lo, hi], color="k", lw=0.8)
             ax.fill_between([lo, hi], [lo, hi], [hi, hi], color="#2ca02c", alpha=0.06)
+            ax.set_xlim(lo, hi)
+            ax.set_ylim(lo, hi)
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel(f"true error ({KIND_LABELS[kind]})")
@@ -164,7 +169,8 @@ def plot_accuracy(df, path: Path) -> Path | None:
         ax.grid(True, which="both", alpha=0.25)
         if i == 0:
             ax.legend(fontsize=7)
-    fig.suptitle("verified runs (default settings, --tol ladder): the error estimate against the true error", fontsize=10)
+    fig.suptitle("verified runs (default settings, each point labelled with its --tol): the accuracy record's "
+                 "estimate against the true error", fontsize=10)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
@@ -174,7 +180,7 @@ def plot_accuracy(df, path: Path) -> Path | None:
 def plot_defaults(df, path: Path) -> Path | None:
     """Every engine at its default settings, per case: velocity error against cost."""
     d = df[(df["status"] == "ok") & (df["is_default"] == True) & df["ladder"].isin(  # noqa: E712
-        ["uniform", "native_dt", "ivp_rtol", "chain_rtol", "ode_rtol", "model", "verified"])]
+        ["uniform", "native_dt", "ivp_rtol", "chain_rtol", "model", "verified"])]
     if not len(d):
         return None
     Figure, Canvas = _matplotlib()
@@ -187,8 +193,9 @@ def plot_defaults(df, path: Path) -> Path | None:
         for _, r in g.iterrows():
             k = cases.index(r["case"])
             ax.plot([r["cpu_s"]], _y([r["err_velocity"]]), ls="none", marker=marks[k % len(marks)], ms=8,
-                    color=ENGINE_COLORS.get(engine, "#333"), mfc="none" if ladder == "verified" else None,
-                    mec="#d62728" if r["outcome_ok"] is False else ENGINE_COLORS.get(engine, "#333"))
+                    color=ENGINE_COLORS.get(engine, "#333"), mfc="none" if ladder == "verified" else None)
+            if not r["outcome_ok"]:
+                ax.plot([r["cpu_s"]], _y([r["err_velocity"]]), ls="none", marker="x", ms=10, color="#d62728", mew=2)
     for engine, c in ENGINE_COLORS.items():
         if (d["engine"] == engine).any():
             ax.plot([], [], ls="none", marker="o", color=c, label=engine)
@@ -200,8 +207,9 @@ def plot_defaults(df, path: Path) -> Path | None:
     ax.set_xlabel("CPU time per run (s)")
     ax.set_ylabel(KIND_LABELS["velocity"])
     ax.grid(True, which="both", alpha=0.25)
+    ax.plot([], [], ls="none", marker="x", ms=10, color="#d62728", mew=2, label="outcome word wrong")
     ax.legend(fontsize=7.5, ncol=2)
-    ax.set_title("each engine at its default settings (red edge: wrong outcome word)", fontsize=10)
+    ax.set_title("each engine at its default settings (the theory: cradle run's own tolerance)", fontsize=10)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)

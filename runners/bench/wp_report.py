@@ -106,7 +106,7 @@ def write(df, out: Path, plots: bool = True) -> list[Path]:
 
     for case, g in df.groupby("case", sort=False):
         o = orders[orders["case"] == case] if orders is not None and len(orders) else None
-        paths.append(plot_case(g, o, out / f"{case.replace('*', 'star')}.png", load=df.attrs.get("load"),
+        paths.append(plot_case(g, o, out / f"{case}.png", load=df.attrs.get("load"),
                                repeats=df.attrs.get("repeats")))
     for fn, name in ((plot_accuracy, "accuracy.png"), (plot_defaults, "defaults.png")):
         p = fn(df, out / name)
