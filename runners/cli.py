@@ -5,12 +5,14 @@
     cradle run SCENE [--engine theory|mujoco|pybullet|mujoco-native|pybullet-native]
                      [--preset NAME] [--set NAME=VALUE ...] [--json]
                      [--dt-policy adaptive|fixed] [--dt SECONDS] [--numerics NAME=VALUE ...]
+                     [--tol TOL] [--budget NAME=VALUE,...] [--no-verify]
                      [--log [PATH.rrd]] [--force] [--spawn | --connect [URL]]
+                     [--kernel python|compiled]
     cradle export SCENE [--format mjcf] [--preset NAME] [--set ...] [-o PATH] [--force]
                         [--native-contacts]
     cradle inspect PATH.rrd [--json]
     cradle demo
-    cradle bench [--quick | --smoke] [--sections abcdefg] [--json]
+    cradle bench [--quick | --smoke] [--sections abcdefgh] [--json]
     cradle sweep SCENE --vary NAME=START:STOP:N[:log] [--vary NAME=v1,v2,...] --out FILE.parquet|FILE.csv ...
     cradle plot FILE --x NAME --y NAME [--color outcome|NAME] [-o FILE.png]
     cradle compare FILE [FILE2] [--by strings|engine] [-o FILE.png]
@@ -218,11 +220,11 @@ def _run_inputs(args) -> dict:
     return {"scene": args.scene, "engine": args.engine, "preset": args.preset, "set": _parse_sets(args.set),
             "dt_policy": args.dt_policy, "dt": args.dt,
             "numerics": _pairs(getattr(args, "numerics", None), "--numerics", "rotation_step=1e-3"),
-            "log": args.log}
+            "log": args.log, "tol": args.tol, "budget": args.budget, "verify": not args.no_verify}
 
 
 def cmd_run(args) -> int:
-    from stokes_cradle.runners.api import execute, ignored_inputs
+    from stokes_cradle.runners.api import execute, ignored_inputs, verification_notes
     from stokes_cradle.runners.report import summary
 
     ctx = args.ctx
@@ -232,8 +234,11 @@ def cmd_run(args) -> int:
     numerics_given = bool(args.dt_policy or args.dt or getattr(args, "numerics", None))
     for warning in ignored_inputs(spec, args.engine, _parse_sets(args.set), numerics_given):
         print(f"cradle: warning: {warning}", file=sys.stderr)
+    for warning in verification_notes(args.engine, args.tol, not args.no_verify, args.budget):
+        print(f"cradle: warning: {warning}", file=sys.stderr)
     log = ctx.log = _make_log(args, spec)
-    result = execute(spec, args.engine, settings, log)
+    result = execute(spec, args.engine, settings, log, tol=args.tol, verify=not args.no_verify, budget=args.budget,
+                     kernel=args.kernel)
     result.inputs = ctx.inputs
     if args.json:
         _emit(result.to_record())
@@ -299,8 +304,8 @@ def cmd_bench(args) -> int:
     if args.work_precision or args.scene or args.engine or args.out:
         return cli_bench(args)
     sections = args.sections
-    if sections is not None and (not sections or set(sections) - set("abcdefg")):
-        raise UsageError(f"option --sections={shown(sections)!r} is not allowed: letters from abcdefg")
+    if sections is not None and (not sections or set(sections) - set("abcdefgh")):
+        raise UsageError(f"option --sections={shown(sections)!r} is not allowed: letters from abcdefgh")
     if not args.json:
         return bench_main(quick=args.quick, smoke=args.smoke, sections=sections)
     from stokes_cradle.runners.json_out import bench_record
@@ -393,10 +398,21 @@ def build_parser() -> argparse.ArgumentParser:
                    help="a setting of the adaptive policy (runners/rig/dt_policy.py NumericalSettings), e.g. "
                         "gap_fraction=0.03 (-), rotation_step=1e-3 (rad), contact_steps=100 (-), t_window=0.5 (s), "
                         "beta_stop_deg=180 (deg); repeatable")
+    p.add_argument("--tol", metavar="TOL",
+                   help="what a rig run must meet (it refines itself until it does): a number for all, or "
+                        "v=FRACTION_OF_V_IMP,e=RESTITUTION,theta_R=RELATIVE (default v=0.01,e=0.01,theta_R=0.01)")
+    p.add_argument("--budget", metavar="NAME=VALUE,...",
+                   help="what the refinement may spend: levels=N (policy refined 2^N), steps=N (engine steps), "
+                        "wall=S (s); default levels=10,steps=4e6,wall=60")
+    p.add_argument("--no-verify", action="store_true",
+                   help="run once at the given numerics, no error estimate (sweeps)")
     p.add_argument("--log", nargs="?", const="", metavar="PATH.rrd",
                    help="write a Rerun recording: to PATH.rrd (a path ending in .rrd, or --log=PATH), or with "
                         "no path to logs/<scene>-<engine>-<UTC time>.rrd; never swallows the scene name")
     p.add_argument("--force", action="store_true", help="allow overwriting an existing log file")
+    p.add_argument("--kernel", choices=("python", "compiled"),
+                   help="who takes a rig run's steps: the Python loop (the reference) or the compiled loop "
+                        "(default: compiled where it is built; the same steps either way)")
     live = p.add_mutually_exclusive_group()
     live.add_argument("--spawn", action="store_true",
                       help="also stream the run live to a Rerun viewer started for it (listening on 127.0.0.1)")
@@ -437,9 +453,10 @@ def build_parser() -> argparse.ArgumentParser:
              "  cradle bench --work-precision --scene wet-pair --engine mujoco --out wp")
     p.add_argument("--quick", action="store_true", help="small sizes: under a minute in all")
     p.add_argument("--smoke", action="store_true", help="tiny sizes: checks that every section runs")
-    p.add_argument("--sections", help="a subset of abcdefg: a wet closed form vs ODE, b oblique batch vs ODE, "
+    p.add_argument("--sections", help="a subset of abcdefgh: a wet closed form vs ODE, b oblique batch vs ODE, "
                    "c step cost, d every preset on both engines, e accuracy vs cost, f logging cost, "
-                   "g sweep points per second (in-process, pool, Dask)")
+                   "g sweep points per second (in-process, pool, Dask), h the error estimate at the hard "
+                   "points and its overhead")
     p.add_argument("--work-precision", action="store_true",
                    help="error against cost at hard points, per engine, loop and ladder of settings: CSV tables "
                         "and PNG work-precision diagrams in --out (README: Work-precision diagrams)")

@@ -44,6 +44,15 @@ class RunResult:
     wall_s: wall-clock time of the run (s).
     extra: engine-specific details (contact times, pair states, settled, ...); the
       ``--json`` record gives them one shape per scene (``to_record()['extra']``).
+    accuracy: the error of this run's answer, a dict (or None when nobody set it, e.g. a
+      direct call of the run loop): rig engines through :func:`stokes_cradle.run` /
+      ``execute`` measure it by refined twin runs (keys in
+      :data:`stokes_cradle.runners.rig.accuracy.RECORD_FIELDS`: method, estimated,
+      converged, velocity_error (fraction of v_imp), restitution_error (-),
+      theta_R_error_deg (deg), per_pair, outcome_stable, settled, tol, order, levels,
+      reported_level, numerics, cost, diagnostic, note); the theory says 'closed form'
+      (exact) or gives its ODE integrator's tolerance; native baselines say their error is
+      that of the engine's contact model, not estimated.
     inputs: the inputs as the caller gave them (``cradle run``: the command line's strings;
       :func:`stokes_cradle.run`: its arguments), echoed in the JSON record.
     log: the path of the Rerun log the run was written to, or None.
@@ -65,6 +74,7 @@ class RunResult:
     extra: dict[str, Any] = field(default_factory=dict)
     inputs: dict[str, Any] = field(default_factory=dict)
     log: str | None = None
+    accuracy: dict[str, Any] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """The fields as a JSON-safe dict (engine-specific ``extra`` as the engine gave it)."""

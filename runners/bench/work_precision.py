@@ -134,6 +134,15 @@ def _accuracy_fields(result, case: Case) -> dict:
             "acc_steps": cost.get("steps")}
 
 
+def _loop_used(result, asked: str) -> dict:
+    """The loop that took the run's steps (``extra['kernel']``: the loop and how many steps
+    it took compiled), where the run loop says."""
+    k = (result.extra or {}).get("kernel")
+    if isinstance(k, dict):
+        return {"kernel_used": k.get("loop", asked), "compiled_steps": k.get("compiled_steps")}
+    return {"kernel_used": k or asked}
+
+
 def _point(case, spec, ref, engine, kernel, ladder: Ladder, value, fn, sz, group) -> dict:
     row = {"case": case.name, "scene": case.scene, "preset": case.preset, "title": case.title, "e_key": case.e_key,
            "engine": engine,
@@ -150,7 +159,7 @@ def _point(case, spec, ref, engine, kernel, ladder: Ladder, value, fn, sz, group
         row.update(status=status, note=str(exc).splitlines()[0][:200] if str(exc) else kind, cpu_s=math.nan)
         return row
     row.update(status="ok", note="", cpu_s=cpu, wall_s=wall, repeats=n, steps=int(r.steps), outcome=r.outcome,
-               kernel_used=(r.extra or {}).get("kernel", row["kernel"]), **errors(r, ref, case),
+               **_loop_used(r, row["kernel"]), **errors(r, ref, case),
                **_accuracy_fields(r, case))
     if group == "verified" and row.get("acc_steps"):  # the cost of a verified run is every level's
         row.update(reported_steps=row["steps"], steps=int(row["acc_steps"]))

@@ -15,7 +15,8 @@
   ``stepSimulation``.  PyBullet clears external forces after every step, so they are
   re-applied each step; the last pushed values are held until the next ``push`` - the
   same semantics as MuJoCo's persistent ``xfrc_applied``;
-- ``step(dt)`` sets ``fixedTimeStep`` (only when dt changes) with no sub-steps.
+- ``step(dt)`` sets the time step (``setTimeStep``, only when dt changes; no sub-steps,
+  set once at the build).
 
 PyBullet has no instability detector: ``state()`` raises :class:`EngineUnstable` if a
 position or velocity is not finite.
@@ -43,13 +44,27 @@ class PybulletStepper:
     """Stepper for a :class:`~stokes_cradle.scenes.rig.Rig` in PyBullet (see the module docstring)."""
 
     def __init__(self, rig: Rig, native_contacts: bool = False):
-        self.rig = rig
-        self.n_bodies = len(rig.spheres)
+        self.native_contacts = native_contacts
+        self.pool_key = None  # set by stepper_cache.acquire: close() then gives it back
         self.client = pb.connect(pb.DIRECT)
         if self.client < 0:
             raise RuntimeError("could not start a PyBullet DIRECT client")
         self.body_ids = build_pybullet_world(rig, self.client, native_contacts,
                                              e_dry=rig.meta.get("e_dry"))
+        # bound call targets for the per-step path
+        self._pos_orn = pb.getBasePositionAndOrientation
+        self._vel = pb.getBaseVelocity
+        self._force = pb.applyExternalForce
+        self._torque = pb.applyExternalTorque
+        self._step = pb.stepSimulation
+        self._set_step = pb.setTimeStep
+        self._world = pb.WORLD_FRAME
+        self._start(rig)
+
+    def _start(self, rig: Rig) -> None:
+        """The stepper's run state for ``rig`` (after a build or a reset)."""
+        self.rig = rig
+        self.n_bodies = len(rig.spheres)
         self._strings = [(st.sphere, st.pivot[0], st.pivot[1], st.pivot[2], st.length, st.stiffness)
                          for st in rig.strings]
         self._forces = [_ZERO] * self.n_bodies
@@ -59,13 +74,22 @@ class PybulletStepper:
         self._pos_cache = None
         self._orn_spin = None
         self._snap = None
-        # bound call targets for the per-step path
-        self._pos_orn = pb.getBasePositionAndOrientation
-        self._vel = pb.getBaseVelocity
-        self._force = pb.applyExternalForce
-        self._torque = pb.applyExternalTorque
-        self._step = pb.stepSimulation
-        self._world = pb.WORLD_FRAME
+        self._closed = False
+
+    def reset(self, rig: Rig) -> None:
+        """Put the stepper at the start of a run of ``rig``, a rig of the same geometry key
+        (:func:`stokes_cradle.runners.engines.stepper_cache.pybullet_key`): every body back
+        at the rig's position (identity orientation) and velocity; with native contacts
+        the world is rebuilt in the same client (``resetSimulation``: no contact cache
+        survives).  Results equal a fresh stepper's bit for bit (tests/test_engine_reuse.py)."""
+        cid = self.client
+        if self.native_contacts:
+            self.body_ids = build_pybullet_world(rig, cid, True, e_dry=rig.meta.get("e_dry"))
+        else:
+            for bid, sp in zip(self.body_ids, rig.spheres):
+                pb.resetBasePositionAndOrientation(bid, sp.position, (0.0, 0.0, 0.0, 1.0), physicsClientId=cid)
+                pb.resetBaseVelocity(bid, sp.velocity, sp.angular_velocity, physicsClientId=cid)
+        self._start(rig)
 
     @property
     def time(self) -> float:
@@ -91,6 +115,32 @@ class PybulletStepper:
         self._orn_spin = (orn, ang)  # the same, for set_linear_state
         self._snap = (pos, orn, vel, ang, self._t)
         return BodyState(self._t, pos, vel, ang)
+
+    def read_into(self, buf, p0: int, u0: int, w0: int) -> None:
+        """:meth:`state` written into the flat array ``buf`` instead (the compiled loop's
+        state buffer: time at 0, positions from ``p0``, velocities from ``u0``, angular
+        velocities from ``w0``, 3 per body), with the same check and cache."""
+        cid, po, ve = self.client, self._pos_orn, self._vel
+        pos, P, U, W = [], [], [], []
+        for bid in self.body_ids:
+            p = po(bid, cid)[0]
+            v, w = ve(bid, cid)
+            if not math.isfinite(p[0] + p[1] + p[2] + v[0] + v[1] + v[2]):
+                raise EngineUnstable(
+                    f"PyBullet state of {self.rig.spheres[len(pos)].name} is not finite at t={self._t:.9g} s "
+                    f"(rig {self.rig.name!r}): position {p}, velocity {v}; use a smaller dt"
+                )
+            pos.append(p)
+            P += p
+            U += v
+            W += w
+        self._pos_cache = pos
+        self._orn_spin = None  # set_linear_state then reads them itself
+        n = len(P)
+        buf[0] = self._t
+        buf[p0:p0 + n] = P
+        buf[u0:u0 + n] = U
+        buf[w0:w0 + n] = W
 
     def push(self, forces: Sequence, torques: Sequence) -> None:
         """Hold world-frame ``forces`` (N) and ``torques`` (N m) on the spheres' centres
@@ -135,12 +185,6 @@ class PybulletStepper:
         return [po(bid, cid)[0] for bid in self.body_ids]
 
     def step(self, dt: float) -> None:
-        cid = self.client
-        if dt != self._dt:
-            if not dt > 0.0:
-                raise ValueError(f"dt={dt!r} must be positive (s)")
-            pb.setPhysicsEngineParameter(fixedTimeStep=dt, numSubSteps=0, physicsClientId=cid)
-            self._dt = dt
         pos = self._pos_cache
         if pos is None:
             pos = self._positions()
@@ -155,8 +199,31 @@ class PybulletStepper:
                 f[0] += c * dx
                 f[1] += c * dy
                 f[2] += c * dz
+        self._apply_and_step(pos, fx, self._torques, dt)
+
+    def step_applied(self, applied: Sequence, dt: float) -> None:
+        """One step of ``dt`` with the flat list ``applied`` [fx, fy, fz, tx, ty, tz] per
+        body as the whole external load, the string forces already in it (the compiled
+        loop's kernel adds them with :meth:`step`'s arithmetic); the pushed forces are
+        what the caller pushed with :meth:`push_flat`."""
+        pos = self._pos_cache
+        if pos is None:
+            pos = self._positions()
+        n = 6 * self.n_bodies
+        self._apply_and_step(pos, [applied[b:b + 3] for b in range(0, n, 6)],
+                             [applied[b + 3:b + 6] for b in range(0, n, 6)], dt)
+
+    def _apply_and_step(self, pos, fx, torques, dt: float) -> None:
+        cid = self.client
+        if dt != self._dt:
+            if not dt > 0.0:
+                raise ValueError(f"dt={dt!r} must be positive (s)")
+            # setTimeStep: the fixed step alone (numSubSteps = 0 since the build), ~5x
+            # cheaper than setPhysicsEngineParameter, which the adaptive policy pays per step
+            self._set_step(dt, cid)
+            self._dt = dt
         world, force, torque = self._world, self._force, self._torque
-        for bid, p, f, t in zip(self.body_ids, pos, fx, self._torques):
+        for bid, p, f, t in zip(self.body_ids, pos, fx, torques):
             # at the body's world centre of mass, world frame: no spurious torque
             force(bid, -1, f, p, world, cid)
             if t[0] or t[1] or t[2]:
@@ -192,6 +259,29 @@ class PybulletStepper:
         return out
 
     def close(self) -> None:
+        """End of a run: a pooled stepper whose state is still finite goes back to the
+        pool, any other one is disconnected."""
+        if self._closed or self.client is None:
+            return
+        self._closed = True
+        from stokes_cradle.runners.engines.stepper_cache import release
+
+        if not (self.pool_key is not None and self._finite() and release(self)):
+            self.destroy()
+
+    def _finite(self) -> bool:
+        cid, po, ve = self.client, self._pos_orn, self._vel
+        for bid in self.body_ids:
+            p = po(bid, cid)[0]
+            v, w = ve(bid, cid)
+            if not math.isfinite(p[0] + p[1] + p[2] + v[0] + v[1] + v[2] + w[0] + w[1] + w[2]):
+                return False
+        return True
+
+    def destroy(self) -> None:
+        """Disconnect the physics server (the stepper cannot be used again)."""
+        self._closed = True
+        self.pool_key = None
         if self.client is not None and self.client >= 0:
             try:
                 pb.disconnect(physicsClientId=self.client)
@@ -200,6 +290,6 @@ class PybulletStepper:
 
     def __del__(self):  # best effort: never leak a physics server
         try:
-            self.close()
+            self.destroy()
         except Exception:
             pass
