@@ -76,7 +76,7 @@ def plot_case(df, orders, path: Path, *, load=None, repeats=None) -> Path:
             if all(math.isnan(v) for v in y):
                 continue
             color = _color(engine, kernel, loops)
-            label = f"{engine}{'' if kernel in ('-', 'python') and loops == 1 else ' [' + kernel + ']'}: " \
+            label = f"{engine}{'' if kernel == '-' else ' [' + kernel + ']'}: " \
                     f"{g['ladder_label'].iloc[0]}{_order_text(orders, case, engine, kernel, ladder, kinds)}"
             if ladder == "closed_form":
                 h = ax.axvline(x[0], color=color, ls=":", lw=1.2)
@@ -149,8 +149,8 @@ def plot_accuracy(df, path: Path) -> Path | None:
                 if not len(gg):
                     continue
                 x, y = _y(gg[true]), _y(gg[est])
-                ax.plot(x, y, ls="none", marker=mk, color=cmap[j % len(cmap)], ms=6, mfc="none" if mk == "s" else None,
-                        label=f"{case} ({engine})")
+                ax.plot(x, y, ls="none", marker=mk, color=cmap[j % len(cmap)], ms=6 if mk == "o" else 9,
+                        mfc="none" if mk == "s" else None)
                 for xi, yi, t in zip(x, y, gg["value"]):
                     ax.annotate(f"{float(t):g}", (xi, yi), fontsize=6, xytext=(3, 2), textcoords="offset points",
                                 color="#555555")
@@ -168,6 +168,11 @@ def plot_accuracy(df, path: Path) -> Path | None:
         ax.set_title(f"{kind}: above y = x the estimate bounds the error")
         ax.grid(True, which="both", alpha=0.25)
         if i == 0:
+            for j, case in enumerate(cases):
+                if (d["case"] == case).any():
+                    ax.plot([], [], ls="none", marker="o", color=cmap[j % len(cmap)], label=case)
+            ax.plot([], [], ls="none", marker="o", color="#555", label="mujoco")
+            ax.plot([], [], ls="none", marker="s", mfc="none", ms=9, color="#555", label="pybullet")
             ax.legend(fontsize=7)
     fig.suptitle("verified runs (default settings, each point labelled with its --tol): the accuracy record's "
                  "estimate against the true error", fontsize=10)

@@ -54,7 +54,7 @@ def summary(df) -> list[str]:
             fin = ok.sort_values("step").iloc[0] if len(ok) else None
             orders = "/".join(_p(line[c].iloc[0]) if c in line else "-"
                               for c in ("order_velocity", "order_e", "order_theta_R") if c in line)
-            rows.append([f"{engine}" + ("" if kernel in ("-", "python") else f" [{kernel}]"), ladder,
+            rows.append([f"{engine}" + ("" if kernel == "-" else f" [{kernel}]"), ladder,
                          f"{len(ok)}" + (f"+{bad}!" if bad else ""), orders or "-",
                          "-" if d is None else f"{d['cpu_s'] * 1e3:.1f}", "-" if d is None else f"{int(d['steps'])}",
                          "-" if d is None else _e(d["err_velocity"]), "-" if d is None else _e(d["err_e"]),
@@ -68,9 +68,10 @@ def summary(df) -> list[str]:
             best = []
             run = g[(g["status"] == "ok") & (g["group"] != "theory") & (g["outcome_ok"] == True)  # noqa: E712
                     & (g["err_velocity"] <= target)]
-            for engine, e in run.groupby("engine", sort=False):
+            for (engine, kernel), e in run.groupby(["engine", "kernel"], sort=False):
                 r = e.sort_values("cpu_s").iloc[0]
-                best.append(f"{engine} {r['ladder']}={r['value']:g} ({r['cpu_s'] * 1e3:.0f} ms, {int(r['steps'])} steps)")
+                best.append(f"{engine}" + ("" if kernel == "-" else f" [{kernel}]")
+                            + f" {r['ladder']}={r['value']:g} ({r['cpu_s'] * 1e3:.0f} ms, {int(r['steps'])} steps)")
             lines.append(f"  cheapest within {target:g} v_imp (right outcome): " + ("; ".join(best) or "none"))
         failed = g[g["status"] != "ok"]
         for _, r in failed.iterrows():
@@ -89,7 +90,7 @@ def write(df, out: Path, plots: bool = True) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     paths = []
     table = out / "work_precision.csv"
-    df.to_csv(table, index=False, float_format="%.6g")
+    df.drop(columns=[c for c in ("title", "ladder_label") if c in df]).to_csv(table, index=False, float_format="%.6g")
     paths.append(table)
     orders = df.attrs.get("orders")
     if orders is not None and len(orders):
@@ -98,6 +99,7 @@ def write(df, out: Path, plots: bool = True) -> list[Path]:
         paths.append(p)
     refs = out / "references.json"
     refs.write_text(json.dumps({"load_1min": df.attrs.get("load"), "repeats": df.attrs.get("repeats"),
+                                "titles": dict(zip(df["case"], df["title"])) if "title" in df else {},
                                 "cases": df.attrs.get("references", {})}, indent=1, default=str))
     paths.append(refs)
     if not plots or not len(df):
