@@ -210,7 +210,7 @@ def _run_case(case: Case, engines, sz: _Sizes, say) -> tuple[list, dict]:
             th_ref = ref if case.reference != "rig" else None
             for name in case.theory:
                 if name == "model":
-                    lad = Ladder("model", "binary collisions (another model)", "-", (0.0,), (0.0,), None)
+                    lad = Ladder("model", "binary collisions (another model)", "-", (0.0,), (0.0,), 0.0)
                     rows.append(_point(case, spec, ref, "theory", None, lad, 0.0,
                                        _theory_call(case, spec, "model", None), sz, "theory"))
                     continue
@@ -224,7 +224,7 @@ def _run_case(case: Case, engines, sz: _Sizes, say) -> tuple[list, dict]:
                     rows.append(_point(case, spec, th_ref, "theory", None, lad, v, _theory_call(case, spec, name, v),
                                        sz, "theory"))
             if case.reference == "closed-form":  # the closed form's own cost: a run with no error
-                lad = Ladder("closed_form", "closed form (exact)", "-", (0.0,), (0.0,), None)
+                lad = Ladder("closed_form", "closed form (exact)", "-", (0.0,), (0.0,), 0.0)
                 rows.append(_point(case, spec, ref, "theory", None, lad, 0.0, _theory_call(case, spec, "model", None),
                                    sz, "theory"))
             continue
