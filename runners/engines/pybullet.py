@@ -96,7 +96,10 @@ class PybulletStepper:
         """Simulated time (s)."""
         return self._t
 
-    def state(self) -> BodyState:
+    def _read(self):
+        """(positions, orientations, velocities, angular velocities) of the spheres, read
+        from PyBullet and checked finite; kept as the caches and the snapshot that
+        :meth:`step` and :meth:`set_linear_state` use (valid until the next step)."""
         cid, po, ve = self.client, self._pos_orn, self._vel
         pos, vel, ang, orn = [], [], [], []
         for bid in self.body_ids:
@@ -111,40 +114,25 @@ class PybulletStepper:
             orn.append(o)
             vel.append(v)
             ang.append(w)
-        self._pos_cache = pos  # valid until the next step: saves re-reading them in step()
-        self._orn_spin = (orn, ang)  # the same, for set_linear_state
+        self._pos_cache = pos
+        self._orn_spin = (orn, ang)
         self._snap = (pos, orn, vel, ang, self._t)
+        return pos, orn, vel, ang
+
+    def state(self) -> BodyState:
+        pos, _, vel, ang = self._read()
         return BodyState(self._t, pos, vel, ang)
 
     def read_into(self, buf, p0: int, u0: int, w0: int) -> None:
         """:meth:`state` written into the flat array ``buf`` instead (the compiled loop's
         state buffer: time at 0, positions from ``p0``, velocities from ``u0``, angular
         velocities from ``w0``, 3 per body), with the same check, caches and snapshot."""
-        cid, po, ve = self.client, self._pos_orn, self._vel
-        pos, orn, vel, ang, P, U, W = [], [], [], [], [], [], []
-        for bid in self.body_ids:
-            p, o = po(bid, cid)
-            v, w = ve(bid, cid)
-            if not math.isfinite(p[0] + p[1] + p[2] + v[0] + v[1] + v[2]):
-                raise EngineUnstable(
-                    f"PyBullet state of {self.rig.spheres[len(pos)].name} is not finite at t={self._t:.9g} s "
-                    f"(rig {self.rig.name!r}): position {p}, velocity {v}; use a smaller dt"
-                )
-            pos.append(p)
-            orn.append(o)
-            vel.append(v)
-            ang.append(w)
-            P += p
-            U += v
-            W += w
-        self._pos_cache = pos
-        self._orn_spin = (orn, ang)
-        self._snap = (pos, orn, vel, ang, self._t)
-        n = len(P)
+        pos, _, vel, ang = self._read()
+        n = 3 * len(pos)
         buf[0] = self._t
-        buf[p0:p0 + n] = P
-        buf[u0:u0 + n] = U
-        buf[w0:w0 + n] = W
+        buf[p0:p0 + n] = [c for p in pos for c in p]
+        buf[u0:u0 + n] = [c for v in vel for c in v]
+        buf[w0:w0 + n] = [c for w in ang for c in w]
 
     def push(self, forces: Sequence, torques: Sequence) -> None:
         """Hold world-frame ``forces`` (N) and ``torques`` (N m) on the spheres' centres

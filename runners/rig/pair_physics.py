@@ -35,6 +35,7 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
+from stokes_cradle.forces.geometry import pair_kinematics
 from stokes_cradle.forces.lubrication import P_ATM
 from stokes_cradle.runners.rig.capillary import bridge_force
 from stokes_cradle.runners.rig.film import APPROACH, SEPARATED, TOUCH_BAND, FilmStates
@@ -199,39 +200,24 @@ class PairPhysics(StaggeredNormal, RotatingPairs, FilmStates, ReboundImpulses):
 
     # ---------------------------------------------------------- kinematics
     def kinematics(self, st) -> list:
-        """[(x, n, v_n, u_t)] per pair from a BodyState (:func:`stokes_cradle.forces.geometry.pair_kinematics`,
-        inlined with the same arithmetic, so the values are identical).  ``u_t`` is computed
-        only for pairs with tangential lubrication (the only ones that use it), else None."""
+        """[(x, n, v_n, u_t)] per pair from a BodyState (:func:`stokes_cradle.forces.geometry.pair_kinematics`;
+        the gap, normal and approach speed inlined with the same arithmetic for the head-on
+        pairs, so the values are identical).  ``u_t`` is computed only for pairs with
+        tangential lubrication (the only ones that use it), else None."""
         P, U, W = st.positions, st.velocities, st.angular_velocities
         out = []
         app = out.append
         sqrt = math.sqrt
         for i, j, Ri, Rj, tang in self._kin_pairs:
             ri, rj, ui, uj = P[i], P[j], U[i], U[j]
+            if tang:  # with the slip: the geometry function itself (the oblique pairs)
+                app(pair_kinematics(ri, rj, ui, uj, W[i], W[j], Ri, Rj))
+                continue
             dx, dy, dz = rj[0] - ri[0], rj[1] - ri[1], rj[2] - ri[2]
             dist = sqrt(dx * dx + dy * dy + dz * dz)
             nx, ny, nz = dx / dist, dy / dist, dz / dist
             v_n = -((uj[0] - ui[0]) * nx + (uj[1] - ui[1]) * ny + (uj[2] - ui[2]) * nz)
-            if tang:
-                # slip at the gap mid-plane, scaled to the contact radius (runners/rig/tangential.py
-                # docstring): u_s = kappa [dU - (li wi + lj wj) x n]_t, li = Ri + x/2,
-                # kappa = (Ri + Rj)/d; zero for a rigidly rotating pair, 4a (omega - xi)
-                # for the doublet of docs/physics.md section 6
-                wi, wj = W[i], W[j]
-                half = 0.5 * (dist - Ri - Rj)
-                li, lj = Ri + half, Rj + half
-                sx = li * wi[0] + lj * wj[0]
-                sy = li * wi[1] + lj * wj[1]
-                sz = li * wi[2] + lj * wj[2]
-                gx = (uj[0] - ui[0]) - (sy * nz - sz * ny)
-                gy = (uj[1] - ui[1]) - (sz * nx - sx * nz)
-                gz = (uj[2] - ui[2]) - (sx * ny - sy * nx)
-                gn = gx * nx + gy * ny + gz * nz
-                kap = (Ri + Rj) / dist
-                u_t = (kap * (gx - gn * nx), kap * (gy - gn * ny), kap * (gz - gn * nz))
-            else:
-                u_t = None
-            app((dist - Ri - Rj, (nx, ny, nz), v_n, u_t))
+            app((dist - Ri - Rj, (nx, ny, nz), v_n, None))
         return out
 
 

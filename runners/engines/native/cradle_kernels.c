@@ -107,8 +107,9 @@ double cr_dry_force(const cr_pair *pm, double xi, double dxi, double state, doub
     return 0.0;
 }
 
-/* Largest of x_gt (current v_n), x_r (if elastic) and x_b (m), with its criterion */
-double cr_rebound_gap(const cr_pair *pm, double v_n, int32_t *crit) {
+/* Largest of x_gt (current v_n), x_r (if elastic) and x_b (m), with its criterion;
+ * el = PI6 theta mu a^1.5, the speed-independent factor of x_r (film.rebound_gap) */
+static double rebound_gap_el(const cr_pair *pm, double el, double v_n, int32_t *crit) {
     double v = v_n > 0.0 ? v_n : 0.0, q = 3.0 * pm->mu * pm->a * v, dp = pm->p_gt - P_ATM, x_gt, best;
     if (pm->x_gt_exact) {
         double X2 = pm->x_max * pm->x_max;
@@ -123,8 +124,7 @@ double cr_rebound_gap(const cr_pair *pm, double v_n, int32_t *crit) {
         *crit = CR_GLASS;
     }
     if (pm->elastic) {
-        double theta = 2.0 * (1.0 - pm->nu * pm->nu) / (CR_PI * pm->E);
-        double x_r = pow(PI6 * theta * pm->mu * pow(pm->a, 1.5) * v / sqrt(2.0), 0.4);
+        double x_r = pow(el * v / sqrt(2.0), 0.4);
         if (x_r > best) {
             best = x_r;
             *crit = CR_ELASTO;
@@ -133,21 +133,26 @@ double cr_rebound_gap(const cr_pair *pm, double v_n, int32_t *crit) {
     return best;
 }
 
-/* cr_rebound_gap of pair k of a run, remembered for the last speed (film.rebound_gap_of):
- * the same arithmetic, with the speed-independent factor PI6 theta mu a^1.5 of x_r
- * computed once (the product is left-associative, so the bits are the same) */
+/* The elastic factor of x_r: PI6 theta mu a^1.5 with theta = 2 (1 - nu^2)/(pi E), the
+ * product left-associative as in film.rebound_gap, so the bits are the same */
+static double elastic_factor(const cr_pair *pm) {
+    double theta = 2.0 * (1.0 - pm->nu * pm->nu) / (CR_PI * pm->E);
+    return PI6 * theta * pm->mu * pow(pm->a, 1.5);
+}
+
+double cr_rebound_gap(const cr_pair *pm, double v_n, int32_t *crit) {
+    return rebound_gap_el(pm, pm->elastic ? elastic_factor(pm) : 0.0, v_n, crit);
+}
+
+/* cr_rebound_gap of pair k of a run, remembered for the last speed (film.rebound_gap_of),
+ * with the elastic factor computed once per run */
 double cr_rebound_gap_of(cr_run *run, int k, double v_n, int32_t *crit) {
-    const cr_pair *pm = &run->pair[k];
-    double v, q, dp, x_gt, best;
+    double best;
     if (!run->rg_init) {
         int p;
         for (p = 0; p < run->n_pairs; p++) {
-            const cr_pair *pp = &run->pair[p];
             run->rg_has[p] = 0;
-            if (pp->elastic) {
-                double theta = 2.0 * (1.0 - pp->nu * pp->nu) / (CR_PI * pp->E);
-                run->rg_el[p] = PI6 * theta * pp->mu * pow(pp->a, 1.5);
-            }
+            if (run->pair[p].elastic) run->rg_el[p] = elastic_factor(&run->pair[p]);
         }
         run->rg_init = 1;
     }
@@ -155,28 +160,7 @@ double cr_rebound_gap_of(cr_run *run, int k, double v_n, int32_t *crit) {
         *crit = run->rg_crit[k];
         return run->rg_x[k];
     }
-    v = v_n > 0.0 ? v_n : 0.0;
-    q = 3.0 * pm->mu * pm->a * v;
-    dp = pm->p_gt - P_ATM;
-    if (pm->x_gt_exact) {
-        double X2 = pm->x_max * pm->x_max;
-        x_gt = q > 0.0 ? sqrt(q * X2 / (dp * X2 + q)) : 0.0;
-    } else {
-        x_gt = sqrt(q / dp);
-    }
-    best = pm->x_b;
-    *crit = CR_ROUGHNESS;
-    if (x_gt > best) {
-        best = x_gt;
-        *crit = CR_GLASS;
-    }
-    if (pm->elastic) {
-        double x_r = pow(run->rg_el[k] * v / sqrt(2.0), 0.4);
-        if (x_r > best) {
-            best = x_r;
-            *crit = CR_ELASTO;
-        }
-    }
+    best = rebound_gap_el(&run->pair[k], run->pair[k].elastic ? run->rg_el[k] : 0.0, v_n, crit);
     run->rg_has[k] = 1;
     run->rg_v[k] = v_n;
     run->rg_x[k] = best;
