@@ -351,6 +351,19 @@ def _version_text() -> str:
     return f"cradle (stokes-cradle) {__version__}; python {sys.version.split()[0]}, {', '.join(parts)}"
 
 
+class _VersionAction(argparse.Action):
+    """``--version``: the versions are looked up only when asked for (importlib.metadata
+    costs ~60 ms, which every other command would pay at parser build)."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS, help=None):
+        super().__init__(option_strings=option_strings, dest=dest, default=default, nargs=0,
+                         help=help or "show the versions of the package, Python and the engines, and exit")
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        print(_version_text())
+        parser.exit()
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="cradle", description="Dry and wet sphere collisions in pendulum rigs and free flight: "
                      "MuJoCo and PyBullet scenes with our contact physics injected, beside the source's theory.",
@@ -358,7 +371,7 @@ def build_parser() -> argparse.ArgumentParser:
                             "  cradle run stokes-cradle --preset hmu_cs_tk --set v_imp=1.38 --engine mujoco --log\n"
                             "exit statuses: 0 done, 2 bad input, 3 unstable run, 130/143 interrupted (SIGINT/SIGTERM)",
                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--version", action="version", version=_version_text())
+    parser.add_argument("--version", action=_VersionAction)
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     p = _sub(sub, "scenes", "list the scenes and their presets",
              "List every scene: what it models (with the source's chapter), its presets and the physics it "

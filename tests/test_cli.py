@@ -135,3 +135,17 @@ def test_a_run_stopped_before_any_collision_is_undecided():
     out = cradle("run", "wet-pair", "--engine", "mujoco", "--numerics", "t_max=0.1")
     assert out.returncode == 0
     assert "undecided" in out.stdout and "NOT SETTLED" in out.stdout
+
+
+def test_version_names_the_installed_package_and_engines():
+    """`cradle --version` prints one line on stdout, exit 0, with the version the installed
+    distribution declares (importlib.metadata, not the code's own constant) and the engines'."""
+    from importlib import metadata
+
+    out = subprocess.run([sys.executable, "-m", "stokes_cradle.runners.cli", "--version"],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and out.stderr == ""
+    lines = out.stdout.strip().splitlines()
+    assert len(lines) == 1
+    assert f"stokes-cradle) {metadata.version('stokes-cradle')};" in lines[0]
+    assert f"mujoco-core {metadata.version('mujoco-core')}" in lines[0]
