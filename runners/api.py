@@ -162,6 +162,9 @@ def execute(spec, engine: str = "theory", settings=None, log=None, *, tol=None, 
 
     tolerance, spend = acc.parse_tolerance(tol), acc.parse_budget(budget)  # bad input fails before any run
     if engine == "theory":
+        if kernel is not None:
+            raise ParameterError(f"parameter kernel={kernel} is not allowed with engine theory: the theory has no "
+                                 "step loop (kernel= chooses who steps a rig engine: mujoco, pybullet)")
         from stokes_cradle.runners.theory import run_theory
 
         result = run_theory(spec)
@@ -341,7 +344,7 @@ def critical_centrifugal(theta0=60.0, preset: str | None = "fig6.3", *, lo: floa
 def sweep(scene: str, vary, engine="theory", preset: str | None = None, *, out=None, workers: int | None = None,
           dask: str | None = None, force: bool = False, verify: bool = True, tol: float | None = None,
           dt_policy: str | None = None, dt: float | None = None, numerics: Mapping[str, Any] | None = None,
-          progress: bool | None = None, **values: Any):
+          progress: bool | None = None, kernel: str | None = None, **values: Any):
     """Run ``scene`` over the cartesian product of the ``vary`` axes on each ``engine``
     and return a pandas DataFrame, one row per point and engine (columns:
     :mod:`stokes_cradle.runners.sweep.table`); what ``cradle sweep`` does.
@@ -353,7 +356,9 @@ def sweep(scene: str, vary, engine="theory", preset: str | None = None, *, out=N
     the missing ones, and a different sweep's file is never overwritten unless ``force``.
     ``workers``: local worker processes (default: the cores); ``dask``: a scheduler address
     or ``'local'`` (a LocalCluster on 127.0.0.1).  ``verify``/``tol``: the rig runs'
-    accuracy check (passed on where the engine supports it); ``dt_policy``, ``dt``,
+    accuracy check (passed on where the engine supports it); ``kernel``: 'python' or
+    'compiled' for the rig engines with our physics (as :func:`run`; the same rows either
+    way); ``dt_policy``, ``dt``,
     ``numerics`` as :func:`run`.  The theory's points go through its vectorised paths.
     ``df.attrs['report']`` holds the summary lines."""
     from pathlib import Path
@@ -372,6 +377,8 @@ def sweep(scene: str, vary, engine="theory", preset: str | None = None, *, out=N
     if tol is not None:
         run_options["tol"] = float(tol)
         ident["tol"] = float(tol)
+    if kernel is not None:
+        run_options["kernel"] = kernel
     grid = make_grid(scene, vary, engines=engines, preset=preset, fixed=values, numerics=ident)
     df, report = run_sweep(grid, Path(out) if out is not None else None, workers=workers, dask=dask, force=force,
                            settings=settings, run_options=run_options, progress=progress)

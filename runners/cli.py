@@ -29,38 +29,15 @@ first, so a Ctrl-C while numpy, the engines or Rerun load is one line too.
 """
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import sys
 from pathlib import Path
 
 from stokes_cradle.runners import process
+from stokes_cradle.runners.cli_parser import (  # noqa: F401 - ENGINE_CHOICES, CliError: part of this face
+    COMMANDS, ENGINE_CHOICES, CliError, _log_value_fix, build_parser as _build_parser)
 from stokes_cradle.scenes.params import ParameterError, UsageError, shown
-
-#: the engines (stokes_cradle.runners.api.ENGINES, restated so that building the parser
-#: imports no numpy; tests/test_cli.py checks the two agree)
-ENGINE_CHOICES = ("theory", "mujoco", "pybullet", "mujoco-native", "pybullet-native")
-EXPORT_FORMATS = ("mjcf",)
-COMMANDS = ("scenes", "params", "run", "export", "inspect", "demo", "bench", "sweep", "plot", "compare")
-ANGLES = "SI units except the angles theta0 and contact_angle, in degrees"
-
-
-class CliError(UsageError):
-    """A user error detected in the CLI itself (argparse's, turned into one line)."""
-
-
-class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors (exit 2 through :func:`main`, never a usage dump)."""
-
-    def error(self, message):
-        import re
-
-        m = re.match(r"argument (\S+): invalid choice: '?([^']*)'? \(choose from (.*)\)", message)
-        if m:
-            option, value, allowed = m.group(1).split("/")[-1], m.group(2), m.group(3).replace("'", "")
-            message = f"option {option}={value} is not allowed: allowed values {allowed}"
-        raise CliError(f"{message} (see: {self.prog} --help)")
 
 
 class _Context:
@@ -319,188 +296,10 @@ def cmd_bench(args) -> int:
 
 
 # ------------------------------------------------------------------ the parser
-def _sub(sub, name: str, help: str, description: str, examples: str):
-    return sub.add_parser(name, help=help, description=description, epilog="examples:\n" + examples,
-                          formatter_class=argparse.RawDescriptionHelpFormatter)
-
-
-def _common_scene_args(p):
-    p.add_argument("scene", help="scene name: newtons-cradle, stokes-cradle, wet-pair, oblique-pendulum, "
-                                 "oblique-free (see `cradle scenes`)")
-    p.add_argument("--preset", help="named preset of the scene (see `cradle params SCENE`)")
-    p.add_argument("--set", action="append", metavar="NAME=VALUE",
-                   help=f"override a parameter ({ANGLES}; units in `cradle params SCENE`); repeatable")
-
-
-def _json_arg(p):
-    p.add_argument("--json", action="store_true",
-                   help="print exactly one JSON object on stdout, whatever happens (docs/json-schema.md)")
-
-
-def _version_text() -> str:
-    from importlib import metadata
-
-    from stokes_cradle import __version__
-
-    parts = []
-    for dist in ("mujoco-core", "pybullet", "rerun-sdk", "numpy", "scipy"):
-        try:
-            parts.append(f"{dist} {metadata.version(dist)}")
-        except metadata.PackageNotFoundError:
-            parts.append(f"{dist} missing")
-    return f"cradle (stokes-cradle) {__version__}; python {sys.version.split()[0]}, {', '.join(parts)}"
-
-
-class _VersionAction(argparse.Action):
-    """``--version``: the versions are looked up only when asked for (importlib.metadata
-    costs ~60 ms, which every other command would pay at parser build)."""
-
-    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS, help=None):
-        super().__init__(option_strings=option_strings, dest=dest, default=default, nargs=0,
-                         help=help or "show the versions of the package, Python and the engines, and exit")
-
-    def __call__(self, parser, namespace, values, option_string=None):
-        print(_version_text())
-        parser.exit()
-
-
-def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="cradle", description="Dry and wet sphere collisions in pendulum rigs and free flight: "
-                     "MuJoCo and PyBullet scenes with our contact physics injected, beside the source's theory.",
-                     epilog="examples:\n  cradle scenes\n  cradle params stokes-cradle --preset hmu_cs_tk\n"
-                            "  cradle run stokes-cradle --preset hmu_cs_tk --set v_imp=1.38 --engine mujoco --log\n"
-                            "exit statuses: 0 done, 2 bad input, 3 unstable run, 130/143 interrupted (SIGINT/SIGTERM)",
-                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--version", action=_VersionAction)
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    p = _sub(sub, "scenes", "list the scenes and their presets",
-             "List every scene: what it models (with the source's chapter), its presets and the physics it "
-             "turns on.", "  cradle scenes\n  cradle scenes --json")
-    _json_arg(p)
-    p.set_defaults(func=cmd_scenes)
-    p = _sub(sub, "params", "a scene's parameters: name, default, unit, range, meaning",
-             f"List a scene's parameters with default, unit, allowed range and meaning ({ANGLES}). With "
-             "--preset, the values the preset sets (marked *) and the impact speeds of each outcome regime "
-             "according to the theory, with an example speed inside each.",
-             "  cradle params wet-pair\n  cradle params stokes-cradle --preset hmu_cs_tk\n"
-             "  cradle params oblique-free --preset fig6.3 --json")
-    p.add_argument("scene", help="scene name (see `cradle scenes`)")
-    p.add_argument("--preset", help="show this preset's values and the speeds of each regime")
-    _json_arg(p)
-    p.set_defaults(func=cmd_params)
-    p = _sub(sub, "run", "run a scene on an engine",
-             "Run a scene on the theory or a rig engine and print the outcome, velocities (m/s), restitution, "
-             f"the dimensionless numbers and the cost. Parameters: --set NAME=VALUE, {ANGLES}. Outcome words: "
-             "FA/NC/RNC/FS (stokes-cradle), stick/bounce (wet-pair), S/SRS/B (oblique scenes), "
-             "striker_reverses/stops/follows (newtons-cradle), undecided (stopped before any collision).",
-             "  cradle run wet-pair --set St=2\n"
-             "  cradle run stokes-cradle --preset hmu_cs_tk --set v_imp=1.38 --engine mujoco --json\n"
-             "  cradle run --log oblique-free --preset fig6.3 --set St=0.1 --set theta0=30 --engine pybullet\n"
-             "  cradle run wet-pair --engine mujoco --dt-policy fixed --dt 1e-5 --log logs/fixed.rrd")
-    _common_scene_args(p)
-    p.add_argument("--engine", default="theory", choices=ENGINE_CHOICES, metavar="ENGINE",
-                   help=f"one of {', '.join(ENGINE_CHOICES)} (default theory); the -native baselines use the "
-                        "engine's own sphere contacts instead of our laws")
-    _json_arg(p)
-    p.add_argument("--dt-policy", choices=("adaptive", "fixed"),
-                   help="time-step policy of rig engines: adaptive (default) or fixed (needs --dt)")
-    p.add_argument("--dt", metavar="SECONDS",
-                   help="time step in s: the fixed step (required with --dt-policy fixed), or the free-flight "
-                        "step of the adaptive policy (default 1e-3 s)")
-    p.add_argument("--numerics", action="append", metavar="NAME=VALUE",
-                   help="a setting of the adaptive policy (runners/rig/dt_policy.py NumericalSettings), e.g. "
-                        "gap_fraction=0.03 (-), rotation_step=1e-3 (rad), contact_steps=100 (-), t_window=0.5 (s), "
-                        "beta_stop_deg=180 (deg); repeatable")
-    p.add_argument("--tol", metavar="TOL",
-                   help="what a rig run must meet (it refines itself until it does): a number for all, or "
-                        "v=FRACTION_OF_V_IMP,e=RESTITUTION,theta_R=RELATIVE (default v=0.01,e=0.01,theta_R=0.01)")
-    p.add_argument("--budget", metavar="NAME=VALUE,...",
-                   help="what the refinement may spend: levels=N (policy refined 2^N), steps=N (engine steps), "
-                        "wall=S (s); default levels=10,steps=4e6,wall=60")
-    p.add_argument("--no-verify", action="store_true",
-                   help="run once at the given numerics, no error estimate (sweeps)")
-    p.add_argument("--log", nargs="?", const="", metavar="PATH.rrd",
-                   help="write a Rerun recording: to PATH.rrd (a path ending in .rrd, or --log=PATH), or with "
-                        "no path to logs/<scene>-<engine>-<UTC time>.rrd; never swallows the scene name")
-    p.add_argument("--force", action="store_true", help="allow overwriting an existing log file")
-    p.add_argument("--kernel", choices=("python", "compiled"),
-                   help="who takes a rig run's steps: the Python loop (the reference) or the compiled loop "
-                        "(default: compiled where it is built; the same steps either way)")
-    live = p.add_mutually_exclusive_group()
-    live.add_argument("--spawn", action="store_true",
-                      help="also stream the run live to a Rerun viewer started for it (listening on 127.0.0.1)")
-    live.add_argument("--connect", nargs="?", const="", metavar="URL",
-                      help="also stream the run live to a running viewer (default rerun+http://127.0.0.1:9876/proxy)")
-    p.set_defaults(func=cmd_run)
-    p = _sub(sub, "export", "export a scene's model (MJCF for MuJoCo's viewer)",
-             "Write the MJCF of a scene's rig (spheres, V strings as one-sided tendons, a camera on the contact, "
-             "the scene's parameters in <custom>). Sphere contacts are off: the pair physics (lubrication, "
-             "rebound, bridges) lives in cradle's run loop, so stepping the file alone lets the spheres pass "
-             "through each other; --native-contacts turns MuJoCo's own contacts on (a baseline, not our physics).",
-             "  cradle export stokes-cradle --preset hmu_cs_tk -o models/cradle.xml\n"
-             "  cradle export oblique-free --preset fig6.3 --native-contacts > beads.xml\n"
-             "  python -m mujoco.viewer --mjcf models/cradle.xml   (the viewer extra)")
-    _common_scene_args(p)
-    p.add_argument("--format", default="mjcf", choices=EXPORT_FORMATS, help="mjcf (default)")
-    p.add_argument("-o", "--output", help="output file (default stdout); missing folders are created")
-    p.add_argument("--native-contacts", action="store_true",
-                   help="keep MuJoCo's own sphere contacts (default off: cradle injects the pair physics)")
-    p.add_argument("--force", action="store_true", help="allow overwriting the output file")
-    p.set_defaults(func=cmd_export)
-    p = _sub(sub, "inspect", "summarise a Rerun log written by `cradle run --log`",
-             "Read a .rrd written by `cradle run --log` back from disk and print the run, its outcome, the "
-             "parameters, per-pair extremes (minimum gap, peak pressure and forces) and the events.",
-             "  cradle inspect logs/wet-pair-mujoco-20261212T234022Z.rrd\n  cradle inspect run.rrd --json")
-    p.add_argument("path", help="the .rrd file")
-    _json_arg(p)
-    p.set_defaults(func=cmd_inspect)
-    p = _sub(sub, "demo", "headless Stokes's cradle: MuJoCo rig beside the theory",
-             "Run the Stokes's cradle preset hmu_cs_tk at three speeds on the theory and on MuJoCo, print both, "
-             "then the last MuJoCo run in full and the command that opens its Rerun log.", "  cradle demo")
-    p.set_defaults(func=cmd_demo)
-    p = _sub(sub, "bench", "speed and error benchmarks (prints figures)",
-             "Measure speed and accuracy side by side in one process and print the figures (README: Speed and "
-             "accuracy). Wall times are noisy on a shared machine: read the ratios.",
-             "  cradle bench --quick\n  cradle bench --sections cd\n  cradle bench --smoke --json\n"
-             "  cradle bench --work-precision --quick\n"
-             "  cradle bench --work-precision --scene wet-pair --engine mujoco --out wp")
-    p.add_argument("--quick", action="store_true", help="small sizes: under a minute in all")
-    p.add_argument("--smoke", action="store_true", help="tiny sizes: checks that every section runs")
-    p.add_argument("--sections", help="a subset of abcdefgh: a wet closed form vs ODE, b oblique batch vs ODE, "
-                   "c step cost, d every preset on both engines, e accuracy vs cost, f logging cost, "
-                   "g sweep points per second (in-process, pool, Dask), h the error estimate at the hard "
-                   "points and its overhead")
-    p.add_argument("--work-precision", action="store_true",
-                   help="error against cost at hard points, per engine, loop and ladder of settings: CSV tables "
-                        "and PNG work-precision diagrams in --out (README: Work-precision diagrams)")
-    p.add_argument("--scene", action="append", metavar="S", help="with --work-precision: a scene or case name "
-                   "(repeatable; default every case, --quick the quick ones)")
-    p.add_argument("--engine", action="append", metavar="E", help="with --work-precision: theory, mujoco, "
-                   "pybullet, mujoco-native or pybullet-native (repeatable; default all)")
-    p.add_argument("--out", metavar="DIR", help="with --work-precision: folder for the tables and diagrams "
-                   "(default ./work-precision)")
-    _json_arg(p)
-    p.set_defaults(func=cmd_bench)
-    from stokes_cradle.runners.sweep.cli_commands import add_parsers as add_sweep_parsers
-
-    add_sweep_parsers(sub, ENGINE_CHOICES)
-    return parser
-
-
-def _log_value_fix(argv: list[str]) -> list[str]:
-    """Options with an optional value take it only when it is one: ``--log X.rrd`` (or
-    ``--log=X``), ``--connect URL`` (with ``://``); ``--log wet-pair`` is ``--log`` (the
-    default path) followed by the scene name, ``--connect wet-pair`` likewise."""
-    out = list(argv)
-    for i, tok in enumerate(out[:-1]):
-        nxt = out[i + 1]
-        if nxt.startswith("-"):
-            continue
-        if tok == "--log" and not nxt.lower().endswith(".rrd"):
-            out[i] = "--log="
-        elif tok == "--connect" and "://" not in nxt:
-            out[i] = "--connect="
-    return out
+def build_parser():
+    """The ``cradle`` parser with this module's commands (:mod:`.cli_parser`)."""
+    return _build_parser({"scenes": cmd_scenes, "params": cmd_params, "run": cmd_run, "export": cmd_export,
+                          "inspect": cmd_inspect, "demo": cmd_demo, "bench": cmd_bench})
 
 
 def _main(argv: list[str], ctx: _Context) -> int:

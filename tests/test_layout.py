@@ -88,15 +88,9 @@ def test_pair_physics_rooms_stay_small():
 
 #: the size past which a module has probably two jobs (docs/architecture.md: about 500 lines)
 MAX_MODULE_LINES = 550
-#: modules that may grow past MAX_MODULE_LINES for now, each with its reason: known exceptions
-#: to revisit (split them once their owners' work has landed).  ``runners/rig/`` is not among
-#: them: test_pair_physics_rooms_stay_small holds it to the same limit.
-KNOWN_LONG_MODULES = {
-    "runners/cli.py": "the CLI's structure and its subcommands are being changed by other work "
-                      "(issues 11, 13, 14); split it by subcommand once that has landed",
-    "runners/bench/": "`cradle bench` is being extended (work-precision diagrams, issue 14; the "
-                      "compiled loop's figures, issue 12); split a section that outgrows its module",
-}
+#: modules that may grow past MAX_MODULE_LINES, each with its reason (none today: split a
+#: module that outgrows it, or name it here with why)
+KNOWN_LONG_MODULES: dict[str, str] = {}
 
 
 def test_modules_stay_small():

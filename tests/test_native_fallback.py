@@ -16,9 +16,12 @@ from stokes_cradle.runners.report import summary
 def unbuilt(monkeypatch):
     reason = ("the compiled loop is not built (no compiler at install, or CRADLE_NO_COMPILE): the Python loop runs; "
               "`make install` with gcc builds it")
-    monkeypatch.setitem(loader._cache, "lib", (None, reason))
-    monkeypatch.delitem(loader._cache, "mujoco", raising=False)
-    return reason
+    saved = dict(loader._cache)  # the verdicts a run caches from this fake one go with it
+    loader._cache.clear()
+    loader._cache["lib"] = (None, reason)
+    yield reason
+    loader._cache.clear()
+    loader._cache.update(saved)
 
 
 def test_runs_fall_back_to_the_python_loop_and_say_so(unbuilt):
@@ -42,3 +45,68 @@ def test_the_theory_never_loads_the_library():
             "print('stokes_cradle.runners.engines.native.loader' in sys.modules, 'scipy.integrate' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0 and out.stdout.split() == ["False", "False"]
+
+
+def test_a_library_of_other_sources_is_refused_not_a_traceback(tmp_path):
+    """An out-of-date build (here: a library that exports only ``cr_layout``, as a build of
+    older sources misses the newer kernels) is refused with a one-line reason, so runs take
+    the Python loop instead of failing with ctypes' AttributeError."""
+    import shutil
+    import subprocess
+
+    cc = shutil.which("gcc") or shutil.which("cc")
+    if cc is None:
+        pytest.skip("no C compiler to build the stale library with")
+    src = tmp_path / "stale.c"
+    src.write_text("int cr_layout(void) { return 1; }\n")
+    lib = tmp_path / "stale.so"
+    subprocess.run([cc, "-shared", "-fPIC", "-o", str(lib), str(src)], check=True, capture_output=True)
+    got, reason = loader._open(str(lib))
+    assert got is None
+    assert reason.startswith("the compiled loop is out of date (") and "make install" in reason
+    assert "\n" not in reason
+
+
+def test_the_library_is_built_where_a_compiler_is():
+    """The equality tests (test_native_loop, test_native_kernels) skip without the library;
+    this keeps a broken C build from passing as skips: with a compiler on PATH and no
+    CRADLE_NO_COMPILE, the install must have built a library the loader accepts."""
+    import os
+    import shutil
+
+    if os.environ.get("CRADLE_NO_COMPILE") or not (shutil.which("gcc") or shutil.which("cc")):
+        pytest.skip("no compiler (or CRADLE_NO_COMPILE): the Python loop is the expected path")
+    ok, reason = loader.kernel_status()
+    assert ok, f"the compiled loop is not usable though a compiler is here: {reason}"
+    ok, reason = loader.mujoco_status()
+    assert ok, f"the compiled MuJoCo driver is not usable though a compiler is here: {reason}"
+
+
+@pytest.mark.parametrize("engine", ["mujoco", "pybullet"])
+def test_cli_kernel_option_gives_the_same_run(engine):
+    """`cradle run --kernel python|compiled --json`: the same record but for the cost and
+    the kernel note (the equality is exact: docs/compiled-loop.md)."""
+    import json
+    import subprocess
+    import sys
+
+    def run(kernel):
+        out = subprocess.run([sys.executable, "-m", "stokes_cradle.runners.cli", "run", "stokes-cradle",
+                              "--engine", engine, "--no-verify", "--kernel", kernel, "--json"],
+                             capture_output=True, text=True, timeout=300)
+        assert out.returncode == 0, out.stderr
+        rec = json.loads(out.stdout)
+        kern = rec["engine_detail"].pop("kernel")
+        rec.pop("wall_s")
+        return rec, kern
+
+    py, kp = run("python")
+    co, kc = run("compiled")
+    assert kp["loop"] == "python" and kc["loop"] == "compiled" and kc["compiled_steps"] > 0
+    assert py == co
+
+
+@pytest.mark.parametrize("kernel", ["python", "compiled"])
+def test_kernel_on_the_theory_is_refused(kernel):
+    with pytest.raises(sc.ParameterError, match=f"kernel={kernel} is not allowed with engine theory"):
+        sc.run("wet-pair", kernel=kernel)

@@ -191,3 +191,16 @@ def test_fig_6_3_boundaries_from_a_sweep_are_the_bisected_ce_star_and_st_n_star(
     g = df[df["theta0"] == 0.0]
     lo, hi = _bracket(g["St"].to_numpy(), g["outcome"].to_numpy())
     assert lo < sc.critical_stokes(0.0, scene="oblique-free", preset="fig6.3") <= hi
+
+
+def test_kernel_option_gives_the_same_rows(tmp_path):
+    """`sweep(..., kernel=)` (`cradle sweep --kernel`): both loops give identical rows on a
+    rig engine with our physics, and a -native baseline beside it still runs (it ignores
+    the option: nothing of ours to compile)."""
+    rows = {}
+    for kernel in ("python", "compiled"):
+        df = sc.sweep("stokes-cradle", {"v_imp": "1.2:1.5:3"}, engine="mujoco,mujoco-native", verify=False,
+                      kernel=kernel, out=tmp_path / f"{kernel}.parquet", workers=1, progress=False)
+        assert (df["status"] == "ok").all(), df["error"].dropna().tolist()
+        rows[kernel] = df.drop(columns=["wall_s"]).reset_index(drop=True)
+    assert rows["python"].equals(rows["compiled"])

@@ -57,8 +57,9 @@ def _step_table(sz, out, err_line, table) -> dict:
         f"2 spheres, 4 strings); film = the Stokes's cradle default rig (3 spheres, 6 strings) from contact, "
         f"gap_fraction {sz.film_fraction:g}, both films injected and solved together; release run = a whole "
         f"default Stokes's cradle release run at 1.38 m/s (swing, films, 8 events, located steps); the bare loop runs "
-        f"the same dt sequence on the same model (MuJoCo: tendons included; PyBullet: no strings, the stepper adds "
-        f"them); python / compiled = the whole loop from log.begin to log.end per step; kernel = the compiled "
+        f"the same dt sequence on the same model (MuJoCo: tendons included, mj_step looped in C, the strict baseline; "
+        f"bare py = the same loop through the Python bindings; PyBullet: no strings, the stepper adds them, from "
+        f"Python); python / compiled = the whole loop from log.begin to log.end per step; kernel = the compiled "
         f"loop's own steps timed inside the kernel (the iterations Python takes - events, located steps - left "
         f"out: the injected step itself); best of {sz.repeat}, interleaved.")
     rows, res = [], {}
@@ -68,16 +69,17 @@ def _step_table(sz, out, err_line, table) -> dict:
             try:
                 r = measure_step_cost(spec, eng, n=sz.repeat, settings=settings)
             except Exception as exc:  # noqa: BLE001 - a bench row never stops the bench
-                rows.append([eng, phase, "ERROR", f"{type(exc).__name__}: {str(exc)[:80]}"] + [""] * 7)
+                rows.append([eng, phase, "ERROR", f"{type(exc).__name__}: {str(exc)[:80]}"] + [""] * 8)
                 continue
             res[(eng, phase)] = r
             comp, kern = r["compiled_us"], r["kernel_us"]
-            rows.append([eng, phase, f"{r['steps']}", f"{r['bare_us']:.2f}", f"{r['face_us']:.2f}",
+            rows.append([eng, phase, f"{r['steps']}", f"{r['bare_us']:.2f}",
+                         "-" if eng != "mujoco" else f"{r['bindings_bare_us']:.2f}", f"{r['face_us']:.2f}",
                          f"{r['injected_us']:.2f}", "-" if comp is None else f"{comp:.2f}",
                          "-" if kern is None else f"{kern:.2f}", f"{r['ratio']:.2f}x",
                          "-" if comp is None else f"{r['compiled_ratio']:.2f}x",
                          "-" if kern is None else f"{r['kernel_ratio']:.2f}x"])
-    table(["engine", "phase", "steps", "bare us", "face us", "python us", "compiled us", "kernel us", "python/bare",
+    table(["engine", "phase", "steps", "bare us", "bare py us", "face us", "python us", "compiled us", "kernel us", "python/bare",
            "compiled/bare", "kernel/bare"], rows, out)
     for (eng, phase), r in res.items():
         if eng == "mujoco" and r["kernel_ratio"] is not None and phase != "release run":
@@ -160,7 +162,7 @@ def _sweep(sz, out, table) -> None:
     out(f"  3. a {n}-point Stokes's cradle speed sweep (default preset, release runs, v_imp 0.6-2 m/s), one run "
         "after another in this process through the API (stokes_cradle.runners.api.execute, as `cradle sweep`'s "
         "in-process executor runs each point: the rig geometry included, engines reused between runs), on one core; "
-        f"verify off (--no-verify: one run) and on (the default: the run and its refined twin, ~3x the steps); "
+        f"verify off (--no-verify: one run) and on (the default: the run and its refined twin: see steps/run); "
         f"compiled: best of {reps}")
     rows, rates, results = [], {}, {}
     for eng in ("mujoco", "pybullet"):

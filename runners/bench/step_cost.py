@@ -3,9 +3,13 @@
 
 On the same model and the same dt sequence (recorded from one run of the loop):
 
-- ``bare_us``: a bare engine loop, nothing but the engine step (MuJoCo: ``mj_step`` with
-  ``opt.timestep`` set when dt changes; PyBullet: ``stepSimulation`` with ``setTimeStep``
-  when dt changes), on a fresh data/world of the same model;
+- ``bare_us``: a bare engine loop, nothing but the engine step (MuJoCo: the wheel's
+  ``mj_step`` with ``opt.timestep`` set when dt changes, looped in C by the compiled
+  library's ``cr_mj_bare`` where it is built - the strict baseline, no Python between the
+  steps; PyBullet: ``stepSimulation`` with ``setTimeStep`` when dt changes, from Python,
+  there being no C API), on a fresh data/world of the same model; ``bindings_bare_us``: the
+  same MuJoCo loop through the Python bindings (``mujoco.mj_step`` in a Python for loop:
+  0.3-0.5 us a step more);
 - ``face_us``: the :class:`stokes_cradle.runners.engines.stepper.Stepper` face alone (``state()``, a push of zero
   forces, ``step(dt)``) - what any Python driver of the engine pays;
 - ``injected_us``: the full run loop (:func:`stokes_cradle.runners.rig.run_loop.run`, no logging), the loop
@@ -120,12 +124,41 @@ def _rig(spec, rig):
     return rig_from_spec(spec)
 
 
+def _bare_c(rig, dts):
+    """Seconds of the bare MuJoCo loop over ``dts`` run in C (the compiled library's
+    ``cr_mj_bare``: the wheel's ``mj_step`` and the timestep, no Python between the steps),
+    or None where the compiled MuJoCo driver is not usable."""
+    import ctypes
+
+    from stokes_cradle.runners.engines.mujoco import MujocoStepper
+    from stokes_cradle.runners.engines.native import loader
+
+    ok, _ = loader.mujoco_status()
+    if not ok:
+        return None
+    lib, _ = loader._load()
+    s = MujocoStepper(rig)
+    try:
+        buf = (ctypes.c_double * len(dts))(*dts)
+        tu = s.units[2] if len(s.units) > 2 else 1.0
+        t0 = _pc()
+        lib.cr_mj_bare(s.model._address, s.data._address, loader.mj_step_address(), buf, len(dts), tu)
+        return _pc() - t0
+    finally:
+        s.close()
+
+
 def _bare(engine, rig, dts, n):
-    """Best-of-n seconds of the bare engine loop over ``dts``, and of the stepper face."""
+    """Best-of-n seconds of the bare engine loop over ``dts`` (MuJoCo: the loop in C where
+    the compiled library is there, the strict baseline, and the loop through the Python
+    bindings), and of the stepper face: (bare, face, bare through the bindings)."""
     info = engine_info(engine)
     zero = [(0.0, 0.0, 0.0)] * len(rig.spheres)
-    best_bare = best_face = float("inf")
+    best_bare = best_face = best_c = float("inf")
     for _ in range(n):
+        if info.backend == "mujoco":
+            c = _bare_c(rig, dts)
+            best_c = min(best_c, c) if c is not None else best_c
         s = info.stepper(rig)
         try:
             if info.backend == "mujoco":
@@ -170,7 +203,9 @@ def _bare(engine, rig, dts, n):
         finally:
             s.close()
         best_face = min(best_face, t)
-    return best_bare, best_face
+    if best_c == float("inf"):  # PyBullet, or no compiled MuJoCo driver: the bindings' loop is the baseline
+        return best_bare, best_face, best_bare
+    return best_c, best_face, best_bare
 
 
 def _loop_time(spec, engine, settings, rig, kernel="python"):
@@ -293,7 +328,7 @@ def measure_step_cost(spec, engine: str = "mujoco", n: int = 5, settings: Numeri
                       rig=None) -> dict:
     """Bare engine loop vs the full injected loop on scene ``spec`` (module docstring).
 
-    Returns a dict: scene, preset, engine, steps, sim_time, bare_us, face_us, injected_us,
+    Returns a dict: scene, preset, engine, steps, sim_time, bare_us, bindings_bare_us, face_us, injected_us,
     ratio (injected/bare), face_ratio, phases_us {phase: us per step}, phase_calls
     {phase: calls}, timer_us (the calibrated timer cost per call), coast_steps (steps taken
     by the free-flight fast path), outcome.  Times in microseconds per engine step."""
@@ -306,11 +341,11 @@ def measure_step_cost(spec, engine: str = "mujoco", n: int = 5, settings: Numeri
     from stokes_cradle.runners.engines.native.driver import availability
 
     compiled = availability(engine_info(engine).backend, engine_info(engine).native)[0]
-    best_bare = best_face = best_loop = best_compiled = best_kernel = float("inf")
+    best_bare = best_face = best_py_bare = best_loop = best_compiled = best_kernel = float("inf")
     kernel_steps = 0
     for _ in range(max(1, n)):  # interleaved: the machine load affects all alike
-        b, f = _bare(engine, rig, dts, 1)
-        best_bare, best_face = min(best_bare, b), min(best_face, f)
+        b, f, pb = _bare(engine, rig, dts, 1)
+        best_bare, best_face, best_py_bare = min(best_bare, b), min(best_face, f), min(best_py_bare, pb)
         loop, _ = _loop_time(spec, engine, settings, rig)
         best_loop = min(best_loop, loop)
         if compiled:
@@ -336,7 +371,8 @@ def measure_step_cost(spec, engine: str = "mujoco", n: int = 5, settings: Numeri
     phases["loop"] = max(best_loop * us - sum(phases.values()), 0.0)
     return {
         "scene": spec.scene, "preset": spec.preset, "engine": engine, "steps": steps, "sim_time": res.sim_time,
-        "outcome": res.outcome, "bare_us": best_bare * us, "face_us": best_face * us,
+        "outcome": res.outcome, "bare_us": best_bare * us, "bindings_bare_us": best_py_bare * us,
+        "face_us": best_face * us,
         "injected_us": best_loop * us, "ratio": best_loop / best_bare, "face_ratio": best_face / best_bare,
         "compiled_us": best_compiled * us if compiled else None,
         "compiled_ratio": best_compiled / best_bare if compiled else None,

@@ -57,6 +57,10 @@ class _Sizes:
         self.repeats = repeats if repeats is not None else (1 if quick else 3)
         self.max_point_s = 1.5 if quick else 20.0  # a ladder stops descending after a point this dear (CPU s)
         self.repeat_below_s = 0.5 if quick else 5.0  # dearer points are measured once
+        #: (case, engine, kernel, ladder) lines whose first call has been made: the first call
+        #: of a line pays one-time costs (a lazy import such as scipy's ODE solvers, the first
+        #: model build), so with one repeat it is made once untimed
+        self.warm: set = set()
 
 
 def kernels() -> tuple:
@@ -107,10 +111,14 @@ def _theory_call(case: Case, spec, ladder: str, value):
     return lambda: run_theory(spec)
 
 
-def _measure(fn, sz: _Sizes):
-    """(result, min CPU s, min wall s, repeats) over the repeats (one if the first is dear)."""
+def _measure(fn, sz: _Sizes, line=None):
+    """(result, min CPU s, min wall s, repeats) over the repeats (one if the first is dear);
+    with a single repeat, the first point of a ``line`` is run once untimed before."""
     best_cpu = best_wall = math.inf
     result, n = None, 0
+    if sz.repeats <= 1 and line is not None and line not in sz.warm:
+        sz.warm.add(line)
+        fn()
     for k in range(max(1, sz.repeats)):
         c, w = time.process_time(), time.perf_counter()
         result = fn()
@@ -152,7 +160,7 @@ def _point(case, spec, ref, engine, kernel, ladder: Ladder, value, fn, sz, group
            "reference": ref.source, "ref_outcome": ref.outcome, "load_1min": os.getloadavg()[0],
            **{f"ref_unc_{k}": ref.uncertainty.get(k) for k in KINDS}}
     try:
-        r, cpu, wall, n = _measure(fn, sz)
+        r, cpu, wall, n = _measure(fn, sz, (case.name, engine, kernel, ladder.name))
     except Exception as exc:  # noqa: BLE001 - a failed point is a row of the table, never the end of the bench
         kind = type(exc).__name__
         status = "unstable" if kind == "RunUnstable" else ("refused" if "ParameterError" in kind else "error")

@@ -3,7 +3,7 @@ over :func:`stokes_cradle.runners.api.sweep`, ``plot`` and ``compare``).
 
     cradle sweep SCENE --vary NAME=START:STOP:N[:log] [--vary NAME=v1,v2,...] [--engine E[,E...]]
                  [--preset P] [--set NAME=VALUE ...] --out FILE.parquet|FILE.csv
-                 [--workers N] [--dask ADDRESS|local] [--force] [--no-verify] [--tol T]
+                 [--workers N] [--dask ADDRESS|local] [--force] [--no-verify] [--tol T] [--kernel K]
                  [--dt-policy adaptive|fixed] [--dt S] [--numerics NAME=VALUE ...] [--quiet]
     cradle plot FILE --x NAME --y NAME [--color outcome|NAME] [--where NAME=VALUE ...] [-o FILE.png]
     cradle compare FILE [FILE2] [--by strings|engine|NAME] [--on NAME[,NAME]] [-o FILE.png]
@@ -43,6 +43,8 @@ def cmd_sweep(args) -> int:
     run_options = {}
     if args.no_verify:
         run_options["verify"] = ident["verify"] = False
+    if args.kernel is not None:  # not part of the sweep's identity: both loops give the same rows
+        run_options["kernel"] = args.kernel
     if args.tol is not None:
         try:
             run_options["tol"] = ident["tol"] = float(args.tol)
@@ -133,6 +135,9 @@ def add_parsers(sub, engines) -> None:
     p.add_argument("--force", action="store_true", help="overwrite a different sweep's FILE and journal")
     p.add_argument("--no-verify", action="store_true", help="rig engines: skip the accuracy check of each run")
     p.add_argument("--tol", help="rig engines: the accuracy a run must meet (fraction of v_imp)")
+    p.add_argument("--kernel", choices=("python", "compiled"), help="rig engines with our physics: who takes the "
+                   "steps (default compiled where it is built; the same rows either way; the -native engines and "
+                   "the theory ignore it)")
     p.add_argument("--dt-policy", choices=("adaptive", "fixed"), help="time-step policy of rig engines")
     p.add_argument("--dt", help="time step in s (the fixed step, or the free-flight step of adaptive)")
     p.add_argument("--numerics", action="append", metavar="NAME=VALUE", help="a setting of the adaptive dt policy; repeatable")

@@ -52,6 +52,8 @@ def _execute(spec, engine: str, settings, run_options: dict):
     if run_options:
         accepted = inspect.signature(execute).parameters
         options = {k: v for k, v in run_options.items() if k in accepted}
+        if engine.endswith("-native"):  # nothing of ours to compile: the baselines take the Python loop
+            options.pop("kernel", None)
         return execute(spec, engine, settings, None, **options)
     return execute(spec, engine, settings, None)
 

@@ -210,6 +210,7 @@ int cr_kernel_begin(cr_run *run);        /* run->st filled: 1 = step prepared (d
 int cr_kernel_after(cr_run *run);        /* run->st1 filled: 1 = step accepted (committed), 0 = crossed */
 void cr_kernel_restore(cr_run *run);     /* the runtimes back to the start of the iteration */
 int cr_mj_advance(cr_run *run, int64_t budget);  /* MuJoCo: steps until Python is needed */
+void cr_mj_bare(void *m, void *d, void *mj_step, const double *dts, int64_t n, double tu); /* the bench baseline */
 /* cradle_forces.c, cradle_events.c: the pieces of one iteration */
 void cr_half_step_lags(cr_run *run, const cr_kin *kin, int pending, double *lags);
 int cr_forces(cr_run *run, double dt);   /* PairPhysics.forces_flat (no impulses): 0 = not supported */

@@ -162,6 +162,23 @@ int cr_mj_advance(cr_run *run, int64_t budget) {
 
 int cr_mujoco_header_version(void) { return mjVERSION_HEADER; }
 
+/* The bench's bare baseline (runners/bench/step_cost.py): n calls of the wheel's mj_step
+ * over the dt sequence dts (s; the model's time unit tu), setting opt.timestep only when
+ * dt changes, nothing else: what a step costs with no Python and no pair physics */
+void cr_mj_bare(void *mp, void *dp, void *mj_step, const double *dts, int64_t n, double tu) {
+    mjModel *m = (mjModel *)mp;
+    mjData *d = (mjData *)dp;
+    double last = -1.0;
+    int64_t i;
+    for (i = 0; i < n; i++) {
+        if (dts[i] != last) {
+            m->opt.timestep = dts[i] / tu;
+            last = dts[i];
+        }
+        ((mj_step_fn)mj_step)(m, d);
+    }
+}
+
 /* the layout as this library sees it, for the loader's check against the bindings */
 void cr_mj_probe(void *mp, void *dp, double *out) {
     mjModel *m = (mjModel *)mp;
@@ -183,6 +200,15 @@ int cr_mj_advance(cr_run *run, int64_t budget) {
 }
 
 int cr_mujoco_header_version(void) { return 0; }
+
+void cr_mj_bare(void *mp, void *dp, void *mj_step, const double *dts, int64_t n, double tu) {
+    (void)mp;
+    (void)dp;
+    (void)mj_step;
+    (void)dts;
+    (void)n;
+    (void)tu;
+}
 
 void cr_mj_probe(void *mp, void *dp, double *out) {
     (void)mp;

@@ -281,9 +281,11 @@ class CompiledLoop:
             self.record["compiled_steps"] += total
         if self.reason == "unstable":
             if self.backend == "mujoco":
+                from stokes_cradle.runners.engines.stepper import EngineUnstable
+
                 try:
                     self.stepper._raise_unstable(r.t_expected, r.dt_failed)
-                except Exception as exc:  # noqa: BLE001 - EngineUnstable: its message is the diagnostic
+                except EngineUnstable as exc:  # its message is the diagnostic
                     self.unstable_message = str(exc)
             return total, self.state(), self.reason
         return total, (self.state() if total else st), self.reason

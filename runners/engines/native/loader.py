@@ -43,20 +43,27 @@ def _load():
         out = (None, "the compiled loop is not built (no compiler at install, or CRADLE_NO_COMPILE): "
                      "the Python loop runs; `make install` with gcc builds it")
     else:
-        try:
-            lib = C.PyDLL(spec.origin)
-            _declare(lib)
-            got = {"run": lib.cr_sizeof_run(), "pair": lib.cr_sizeof_pair(), "rt": lib.cr_sizeof_rt(),
-                   "state": lib.cr_sizeof_state()}
-            if lib.cr_layout() != layout.LAYOUT or got != layout.sizes():
-                out = (None, f"the compiled loop is out of date (layout {lib.cr_layout()} {got}, expected "
-                             f"{layout.LAYOUT} {layout.sizes()}): rerun `make install`; the Python loop runs")
-            else:
-                out = (lib, "")
-        except OSError as exc:
-            out = (None, f"the compiled loop cannot be loaded ({exc}): the Python loop runs")
+        out = _open(spec.origin)
     _cache["lib"] = out
     return out
+
+
+def _open(path: str):
+    """(library or None, reason) for the shared library at ``path``: loaded, its functions
+    declared, its layout and struct sizes checked against :mod:`.layout`."""
+    try:
+        lib = C.PyDLL(path)
+        _declare(lib)
+        got = {"run": lib.cr_sizeof_run(), "pair": lib.cr_sizeof_pair(), "rt": lib.cr_sizeof_rt(),
+               "state": lib.cr_sizeof_state()}
+        if lib.cr_layout() != layout.LAYOUT or got != layout.sizes():
+            return None, (f"the compiled loop is out of date (layout {lib.cr_layout()} {got}, expected "
+                          f"{layout.LAYOUT} {layout.sizes()}): rerun `make install`; the Python loop runs")
+        return lib, ""
+    except OSError as exc:
+        return None, f"the compiled loop cannot be loaded ({exc}): the Python loop runs"
+    except AttributeError as exc:  # a symbol _declare names is missing: a build of other sources
+        return None, f"the compiled loop is out of date ({exc}): rerun `make install`; the Python loop runs"
 
 
 def _declare(lib) -> None:
@@ -68,6 +75,7 @@ def _declare(lib) -> None:
         "cr_kernel_begin": ([R], C.c_int), "cr_kernel_after": ([R], C.c_int), "cr_kernel_restore": ([R], None),
         "cr_mj_advance": ([R, C.c_int64], C.c_int),
         "cr_mj_probe": ([C.c_void_p, C.c_void_p, C.POINTER(D)], None),
+        "cr_mj_bare": ([C.c_void_p, C.c_void_p, C.c_void_p, C.POINTER(D), C.c_int64, D], None),
         "cr_decay_impulse": ([D] * 4, D),
         "cr_lub_integral": ([D] * 3, D), "cr_film_integral": ([D] * 3, D),
         "cr_bridge_force": ([C.POINTER(layout.Pair), D], D),
