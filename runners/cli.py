@@ -348,7 +348,14 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt as exc:  # SIGINT or SIGTERM (process.Interrupted); the log is closed by now
         code, name = process.exit_code_of(exc)
         try:
-            print("cradle: interrupted", file=sys.stderr)
+            log_path = getattr(ctx.log, "path", None)
+            if log_path is not None and not Path(log_path).exists():
+                # a verified run logs its reported level, run again at the end: nothing was logged yet
+                print(f"cradle: interrupted before any step was logged: no log written at {log_path} (a verified run "
+                      "logs its reported run once the error check is done; with --no-verify it logs as it runs)",
+                      file=sys.stderr)
+            else:
+                print("cradle: interrupted", file=sys.stderr)
             if ctx.json:
                 from stokes_cradle.runners.json_out import interrupted_record
 

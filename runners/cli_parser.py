@@ -210,8 +210,11 @@ def build_parser(commands: dict) -> argparse.ArgumentParser:
 def _log_value_fix(argv: list[str]) -> list[str]:
     """Options with an optional value take it only when it is one: ``--log X.rrd`` (or
     ``--log=X``), ``--connect URL`` (with ``://``); ``--log wet-pair`` is ``--log`` (the
-    default path) followed by the scene name, ``--connect wet-pair`` likewise."""
+    default path) followed by the scene name, ``--connect wet-pair`` likewise.  Only for
+    ``cradle run`` (``cradle plot --log xy`` is another option, with a required value)."""
     out = list(argv)
+    if next((a for a in argv if a in COMMANDS), None) != "run":
+        return out
     for i, tok in enumerate(out[:-1]):
         nxt = out[i + 1]
         if nxt.startswith("-"):

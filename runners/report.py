@@ -41,10 +41,15 @@ def summary(result) -> str:
     acc = result.accuracy or {}
     total = acc.get("cost") if acc.get("method") == "refined twin runs" else None
     if total:
-        cost = (f"  cost         wall {total['wall_s'] * 1e3:.1f} ms in all ({total['runs']} runs, {total['steps']} steps); "
-                f"the reported run {result.steps} steps, {result.wall_s * 1e3:.1f} ms, sim {result.sim_time:.4g} s")
-        if total.get("log_rerun_wall_s") is not None:
-            cost += f"; rerun with the log {total['log_rerun_wall_s'] * 1e3:.1f} ms"
+        rerun = total.get("log_rerun_wall_s")
+        if rerun is None:
+            cost = (f"  cost         wall {total['wall_s'] * 1e3:.1f} ms in all ({total['runs']} runs, {total['steps']} "
+                    f"steps); the reported run {result.steps} steps, {result.wall_s * 1e3:.1f} ms, sim "
+                    f"{result.sim_time:.4g} s")
+        else:  # the reported run was run once more with the log: its wall time is that logged run's
+            cost = (f"  cost         wall {(total['wall_s'] + rerun) * 1e3:.1f} ms in all ({total['runs']} runs, "
+                    f"{total['steps']} steps, then the reported run again with the log: {rerun * 1e3:.1f} ms); "
+                    f"the reported run {result.steps} steps, sim {result.sim_time:.4g} s")
     else:
         cost = f"  cost         wall {result.wall_s * 1e3:.1f} ms"
         if result.engine == "theory":

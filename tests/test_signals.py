@@ -107,3 +107,22 @@ def test_broken_pipe_exits_quietly(tmp_path):
     lines = done.stdout.strip().splitlines()
     assert lines[0].startswith("newtons-cradle") and lines[-1] in ("rc=0", "rc=141"), done.stdout
     assert done.stderr == "", done.stderr
+
+
+def test_a_verified_run_interrupted_before_its_logged_run_says_no_log_was_written(tmp_path):
+    """A verified run logs its reported level once the error check is done; a SIGINT during
+    the check (here: a tolerance of 1e-9, which the check pursues to its budget) leaves no
+    file, and the one line says so and where the log would have gone (never a silent
+    missing log); --json still prints one object, with log null."""
+    log = tmp_path / "v.rrd"
+    proc = _start(["run", "stokes-cradle", "--engine", "mujoco", "--tol", "1e-9", "--log", str(log), "--json"], tmp_path)
+    time.sleep(3.0)  # imports (~0.5 s) and the first levels of the check (each ~2x the last)
+    assert proc.poll() is None, proc.communicate()
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert err.strip().startswith(f"cradle: interrupted before any step was logged: no log written at {log}")
+    assert len(err.strip().splitlines()) == 1
+    record = json.loads(out)
+    assert record["status"] == "interrupted" and record["log"] is None
+    assert not log.exists() and not list(tmp_path.glob("v.rrd*"))

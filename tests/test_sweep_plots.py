@@ -112,3 +112,37 @@ def test_string_share_and_engine_against_theory():
     t = sc.compare(rig, by="engine", tol_e=1e-3)
     assert t.attrs["sides"] == ["theory", "mujoco"] and not t["disagree"].any()
     assert np.abs(t["de_w[mujoco]"]).max() < 1e-3
+
+
+def test_points_without_a_result_keep_their_cells_on_the_regime_map(tmp_path):
+    """Fig. 6.2 to 85 deg: at 85 deg the highest St_n would need an impact above 10 m/s
+    (v_imp = St 6 pi mu a^2/(m cos theta0)), so those points are invalid rows; the map stays
+    a grid over the two inputs with those cells grey ("no result"), and the boundaries are
+    drawn only between cells that both have an outcome."""
+    from matplotlib.collections import LineCollection, QuadMesh
+
+    df = sc.sweep("oblique-pendulum", {"theta0": "0,45,85", "St": "0.5,2,4"}, preset="fig6.2", workers=1)
+    bad = df[df["status"] != "ok"]
+    assert set(bad["status"]) == {"invalid"} and set(bad["theta0"]) == {85.0} and "10 m/s" in bad["error"].iloc[0]
+    ax = sc.plot(df, "theta0", "St").axes[0]
+    assert any(isinstance(c, QuadMesh) for c in ax.collections)  # areas, not a scatter of dots
+    assert "no result" in {t.get_text() for t in ax.get_legend().get_texts()}
+    ok = df[df["status"] == "ok"]
+    grid = df.assign(o=df["outcome"].where(df["status"] == "ok")).pivot(index="St", columns="theta0", values="o")
+    g = grid.to_numpy()
+    both = lambda a, b: (a == a) & (b == b) & (a != b)  # noqa: E731 - NaN-safe "both have an outcome and differ"
+    expected = int(both(g[:, 1:], g[:, :-1]).sum() + both(g[1:, :], g[:-1, :]).sum())
+    segs = sum(len(c.get_segments()) for c in ax.collections if isinstance(c, LineCollection))
+    assert len(ok) < len(df) and segs == expected
+
+
+def test_cli_plot_log_option_takes_its_value(cradle_map, tmp_path):
+    """`cradle plot ... --log xy` (a space before the value, as --help shows it) is the
+    plot's axis option, not `cradle run`'s optional --log path."""
+    from stokes_cradle.runners.cli import main
+
+    path = tmp_path / "m.csv"
+    cradle_map.to_csv(path, index=False)
+    for value in ("xy", "x", "none"):
+        assert main(["plot", str(path), "--x", "St", "--y", "xf_23", "--log", value, "-o", str(tmp_path / f"{value}.png")]) == 0
+        _png_ok(tmp_path / f"{value}.png")

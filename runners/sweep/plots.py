@@ -15,7 +15,8 @@ Agg canvas (no pyplot, no global backend change; extra ``pip install 'stokes-cra
   one curve per value of ``--color NAME`` (e.g. ``theta0``) and of every other varied axis
   and engine (line styles), in the manner of Figs. 3.5, 3.7 (e_w against St), 5.6-5.11
   (e_n and theta_R against St_n); with ``--color outcome`` the points are coloured by
-  outcome.  Points that gave no result (status other than ok) are left out.
+  outcome.  Points that gave no result (status other than ok) are left out of curves; on a
+  regime map over two inputs their cells stay on the grid, grey ("no result").
 
 Axes carry the column's name and unit (:func:`stokes_cradle.runners.sweep.table.label_of`).
 """
@@ -37,6 +38,8 @@ OUTCOME_COLORS = {
     "striker_reverses": "#c44e52", "striker_stops": "#55a868", "striker_follows": "#4c72b0",
     "undecided": "#bbbbbb", "unstable": "#000000", "invalid": "#eeeeee", "failed": "#888888",
 }
+#: the cells of a regime map whose point gave no result (status invalid, unstable, failed)
+NO_RESULT_COLOR = "#dddddd"
 #: the order outcomes are listed in a legend (the source's order of rising St)
 OUTCOME_ORDER = ("FA", "NC", "RNC", "FS", "stick", "bounce", "S", "SRS", "B", "striker_follows",
                  "striker_stops", "striker_reverses", "undecided", "unstable", "failed", "invalid")
@@ -137,13 +140,18 @@ def _outcome_legend(ax, outcomes: Sequence[str]) -> None:
     from matplotlib.patches import Patch
 
     order = [o for o in OUTCOME_ORDER if o in outcomes] + [o for o in outcomes if o not in OUTCOME_ORDER]
-    ax.legend(handles=[Patch(facecolor=OUTCOME_COLORS.get(o, "#999999"), edgecolor="k", label=o) for o in order],
+    colors = {**OUTCOME_COLORS, "no result": NO_RESULT_COLOR}
+    ax.legend(handles=[Patch(facecolor=colors.get(o, "#999999"), edgecolor="k", label=o) for o in order],
               loc="best", fontsize=8, framealpha=0.85)
 
 
-def _regime_grid(ax, df, x: str, y: str, color: str, logx: bool, logy: bool, fig) -> None:
-    xs = np.array(sorted(df[x].astype(float).unique()))
-    ys = np.array(sorted(df[y].astype(float).unique()))
+def _regime_grid(ax, df, x: str, y: str, color: str, logx: bool, logy: bool, fig, grid=None) -> None:
+    """Outcome areas (or a colour map) on the sweep's grid; ``grid``: every row of the
+    panel whatever its status, so the cells of points without a result (e.g. invalid: a
+    derived speed out of range) stay on the grid, drawn grey."""
+    grid = df if grid is None else grid
+    xs = np.array(sorted(grid[x].astype(float).unique()))
+    ys = np.array(sorted(grid[y].astype(float).unique()))
     ix = {v: i for i, v in enumerate(xs)}
     iy = {v: i for i, v in enumerate(ys)}
     xe, ye = _edges(xs, logx), _edges(ys, logy)
@@ -158,6 +166,8 @@ def _regime_grid(ax, df, x: str, y: str, color: str, logx: bool, logy: bool, fig
 
         cmap = ListedColormap([OUTCOME_COLORS.get(w, "#999999") for w in words])
         norm = BoundaryNorm(np.arange(len(words) + 1) - 0.5, len(words))
+        if np.isnan(Z).any():
+            ax.set_facecolor(NO_RESULT_COLOR)
         ax.pcolormesh(xe, ye, np.ma.masked_invalid(Z), cmap=cmap, norm=norm, shading="flat")
         # boundaries: the cell edges between neighbours of different outcome
         segs = []
@@ -175,7 +185,7 @@ def _regime_grid(ax, df, x: str, y: str, color: str, logx: bool, logy: bool, fig
 
         ax.add_collection(LineCollection(segs, colors="k", linewidths=1.6))
         ax.plot(np.repeat(xs, ys.size), np.tile(ys, xs.size), ",", color="k", alpha=0.35)  # the computed points
-        _outcome_legend(ax, words)
+        _outcome_legend(ax, words + (["no result"] if np.isnan(Z).any() else []))
     else:
         Z = np.full((ys.size, xs.size), np.nan)
         for xv, yv, c in zip(df[x].astype(float), df[y].astype(float), df[color].astype(float)):
@@ -312,8 +322,14 @@ def plot(df, x: str, y: str, color: str = "outcome", out=None, *, where: Mapping
                 varied = [a for a in sweep_axes(d) if a not in (x, y) and d[a].nunique() > 1]
                 raise UsageError(f"a regime map over {x} and {y} needs one row per ({x}, {y}); the table also varies "
                                  f"{', '.join(varied) or 'other inputs'}: choose with --where NAME=VALUE")
-            gridded = d[x].nunique() * d[y].nunique() == len(d)
-            (_regime_grid if gridded else _regime_scatter)(ax, d, x, y, color, logx, logy, fig)
+            every = df if eng is None or "engine" not in df.columns else df[df["engine"] == eng]
+            every = every[np.isfinite(every[x].astype(float)) & np.isfinite(every[y].astype(float))]
+            if is_result_column(x) or every.duplicated([x, y]).any():
+                every = d  # a derived x (e.g. Ce): only the rows with a result have a place
+            if every[x].nunique() * every[y].nunique() == len(every):
+                _regime_grid(ax, d, x, y, color, logx, logy, fig, grid=every)
+            else:
+                _regime_scatter(ax, d, x, y, color, logx, logy, fig)
         else:
             _curves(ax, d, x, y, color)
         if logx:
