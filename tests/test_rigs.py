@@ -166,3 +166,25 @@ def test_remembered_geometry_gives_the_rig_it_computes():
     for L, k, M in ((1.0, 1200.0, 0.067), (0.4, 300.0, 0.12), (3.0, 5e4, 0.2)):
         assert rb.max_release_speed(L, k, 2, rb.PIVOT_HALF_SPACING, M, rb.G) == \
             rb._max_release_speed.__wrapped__(L, k, 2, rb.PIVOT_HALF_SPACING, M, rb.G)
+
+
+def test_release_angle_root_agrees_with_the_bisection_to_round_off():
+    """The release angle is found by Brent's method (~10 residual evaluations instead of the
+    bisection's ~55, each a string-stretch solve): the Dottie number cos x = x to 1 ulp, and
+    the release residual's root within 1e-15 relative of the bisection to the last bit, from
+    a slow 0.01 m/s release to 4 m/s near the 90 deg limit."""
+    import math
+
+    from stokes_cradle.scenes import rig_builder as rb
+
+    assert rb._brent(lambda x: math.cos(x) - x, 0.0, 1.0) == pytest.approx(0.7390851332151607, rel=2.3e-16)
+    L, k, n, s, M, g = 1.0, 1200.0, 2, rb.PIVOT_HALF_SPACING, 0.067, rb.G
+    for v in (0.01, 0.3, 1.38, 2.0, 4.0):
+        phi, _, d_b = rb.release_angle(L, k, n, s, M, g, v)
+        h_b, e_b = rb.arm(d_b, s), d_b - L
+
+        def residual(p):
+            d_r = rb.stretched_length(L, k, n, s, M * g * math.cos(p))
+            return M * g * (h_b - rb.arm(d_r, s) * math.cos(p)) + n * 0.5 * k * ((d_r - L) ** 2 - e_b * e_b) - 0.5 * M * v * v
+
+        assert phi == pytest.approx(rb._root(residual, 0.0, rb.PHI_MAX), rel=1e-15, abs=0.0)
