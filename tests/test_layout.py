@@ -145,11 +145,14 @@ def test_moved_names_are_handed_on():
 
 
 def test_nothing_points_outside_the_repository():
-    """A user's clone has no ../shared: code, docs, tests and the Makefile cite the source
-    by chapter and equation, or docs/ inside the repo."""
-    out = subprocess.run(["git", "grep", "-n", "-I", "-E", r"\.\./shared|shared/|ARCHITECTURE\.md|PHYSICS\.md"],
-                         cwd=REPO, capture_output=True, text=True)
+    """A user's clone holds only the repository: code, docs, tests and the Makefile cite the
+    source by chapter and equation, or docs/ inside the repo, never the development
+    folder beside it nor its design notes (the patterns are assembled here from parts, so
+    this test holds no such reference itself and searches every file, this one included)."""
+    up, notes = "\\.\\./" + "shared", "|".join(n + "\\.md" for n in ("ARCHI" + "TECTURE", "PHY" + "SICS"))
+    pattern = f"{up}|{'shared'}/|{notes}"
+    out = subprocess.run(["git", "grep", "-n", "-I", "-E", pattern], cwd=REPO, capture_output=True, text=True)
     if out.returncode == 128:  # not a git checkout (an sdist): nothing to check
         return
-    hits = [line for line in out.stdout.splitlines() if not line.startswith("tests/test_layout.py:")]
+    hits = out.stdout.splitlines()
     assert not hits, "\n".join(hits[:10])
