@@ -58,19 +58,27 @@ def simultaneous_impulses(models, kin, ks: list, speeds: list) -> list:
     return J
 
 
+def body_velocity_changes(models, kin, J, n_bodies: int) -> list:
+    """The velocity change (m/s, 3 per body) of every body from the normal impulses ``J``
+    (N s per pair, positive pushes the pair apart) along each pair's normal ``kin[k][1]``:
+    du_i -= J n/M_i, du_j += J n/M_j, summed in pair order (pairs with no impulse skipped)."""
+    du = [[0.0, 0.0, 0.0] for _ in range(n_bodies)]
+    for k, pm in enumerate(models):
+        Jk = J[k]
+        if Jk:
+            n = kin[k][1]
+            for c in range(3):
+                du[pm.i][c] -= Jk * n[c] / pm.Mi
+                du[pm.j][c] += Jk * n[c] / pm.Mj
+    return du
+
+
 class ReboundImpulses:
     """Post-impulse speeds and the impulse chain (see the module docstring)."""
 
     def post_impulse_speeds(self, kin: list, impulses: list) -> list:
         """Approach speed of every pair after the normal impulses ``impulses`` (m/s)."""
-        du = [[0.0, 0.0, 0.0] for _ in range(self.n)]
-        for k, pm in enumerate(self.models):
-            J = impulses[k]
-            if J:
-                n = kin[k][1]
-                for c in range(3):
-                    du[pm.i][c] -= J * n[c] / pm.Mi
-                    du[pm.j][c] += J * n[c] / pm.Mj
+        du = body_velocity_changes(self.models, kin, impulses, self.n)
         out = []
         for k, pm in enumerate(self.models):
             n = kin[k][1]

@@ -39,7 +39,7 @@ from stokes_cradle.forces.geometry import pair_kinematics
 from stokes_cradle.forces.lubrication import P_ATM
 from stokes_cradle.runners.rig.capillary import bridge_force
 from stokes_cradle.runners.rig.film import APPROACH, SEPARATED, TOUCH_BAND, FilmStates
-from stokes_cradle.runners.rig.impulses import ReboundImpulses
+from stokes_cradle.runners.rig.impulses import ReboundImpulses, body_velocity_changes
 from stokes_cradle.runners.rig.lubrication import _PI6
 from stokes_cradle.runners.rig.staggered import StaggeredNormal
 from stokes_cradle.runners.rig.pair_model import PairModel
@@ -254,14 +254,7 @@ class PairPhysics(StaggeredNormal, RotatingPairs, FilmStates, ReboundImpulses):
             self._rot_kin, self._rot_vstar = kin, vstar
         if any_impulse:
             # velocity change of each body from the rebound impulses, then v_n* of all pairs
-            du = [[0.0, 0.0, 0.0] for _ in range(n_b)]
-            for k, pm in enumerate(models):
-                Jk = impulses[k]
-                if Jk:
-                    n = kin[k][1]
-                    for c in range(3):
-                        du[pm.i][c] -= Jk * n[c] / pm.Mi
-                        du[pm.j][c] += Jk * n[c] / pm.Mj
+            du = body_velocity_changes(models, kin, impulses, n_b)
             for k, pm in enumerate(models):
                 n = kin[k][1]
                 di, dj = du[pm.i], du[pm.j]

@@ -17,6 +17,7 @@ read as living at the half steps.  On that grid:
 """
 from __future__ import annotations
 
+from stokes_cradle.runners.rig.impulses import body_velocity_changes
 from stokes_cradle.runners.rig.lubrication import (
     _group2, coupling_matrix, groups_sharing_bodies, half_impulse, signed_integral, staggered_group, staggered_speed,
     step_overshoots)
@@ -205,13 +206,10 @@ class StaggeredNormal:
                     row = A[a]
                     lags[k] = sum(row[b] * Jhs[b] for b in range(len(Jhs)))
             else:
-                du = [[0.0, 0.0, 0.0] for _ in range(self.n)]
-                for (k, pm, rt, c6, m, K, X), Jh in zip(self._lub_pairs, Jhs):
-                    if Jh:
-                        n = kin[k][1]
-                        for c in range(3):
-                            du[pm.i][c] -= Jh * n[c] / pm.Mi
-                            du[pm.j][c] += Jh * n[c] / pm.Mj
+                J = [0.0] * len(self.models)
+                for (k, *_r), Jh in zip(self._lub_pairs, Jhs):
+                    J[k] = Jh
+                du = body_velocity_changes(self.models, kin, J, self.n)
                 for k, pm in enumerate(self.models):
                     n = kin[k][1]
                     di, dj = du[pm.i], du[pm.j]

@@ -215,6 +215,7 @@ void cr_mj_bare(void *m, void *d, void *mj_step, const double *dts, int64_t n, d
 void cr_half_step_lags(cr_run *run, const cr_kin *kin, int pending, double *lags);
 int cr_forces(cr_run *run, double dt);   /* PairPhysics.forces_flat (no impulses): 0 = not supported */
 double cr_choose(cr_run *run, const cr_kin *kin, const double *vstar);
+void cr_body_velocity_changes(const cr_run *run, const cr_kin *kin, const double *J, double du[][3]);
 void cr_guards_start(cr_run *run, const cr_kin *kin, const double *vstar);
 void cr_post_impulse_speeds(const cr_run *run, const cr_kin *kin, const double *imp, double *out);
 double cr_guards_value(cr_run *run, const cr_kin *kin1);

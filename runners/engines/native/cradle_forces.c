@@ -60,20 +60,9 @@ void cr_half_step_lags(cr_run *run, const cr_kin *kin, int pending, double *lags
             lags[k] = s;
         }
     } else {
-        double du[CR_MAX_BODIES][3];
-        memset(du, 0, sizeof(du));
-        for (k = 0; k < run->n_pairs; k++) {
-            const cr_pair *pm = &run->pair[k];
-            double Jh;
-            int c;
-            if (pm->lub_index < 0) continue;
-            Jh = Jhs[pm->lub_index];
-            if (Jh == 0.0) continue;
-            for (c = 0; c < 3; c++) {
-                du[pm->i][c] -= Jh * kin[k].n[c] / pm->Mi;
-                du[pm->j][c] += Jh * kin[k].n[c] / pm->Mj;
-            }
-        }
+        double du[CR_MAX_BODIES][3], J[CR_MAX_PAIRS];
+        for (k = 0; k < run->n_pairs; k++) J[k] = run->pair[k].lub_index < 0 ? 0.0 : Jhs[run->pair[k].lub_index];
+        cr_body_velocity_changes(run, kin, J, du);
         for (k = 0; k < run->n_pairs; k++) {
             const cr_pair *pm = &run->pair[k];
             const double *n = kin[k].n, *di = du[pm->i], *dj = du[pm->j];
@@ -297,17 +286,7 @@ int cr_forces(cr_run *run, double dt) {
     }
     if (run->hit) { /* velocity change of each body from the rebound impulses, then v_n* of all pairs */
         double du[CR_MAX_BODIES][3];
-        memset(du, 0, sizeof(du));
-        for (k = 0; k < run->n_pairs; k++) {
-            const cr_pair *pm = &run->pair[k];
-            double Jk = run->imp[k];
-            int c;
-            if (Jk == 0.0) continue;
-            for (c = 0; c < 3; c++) {
-                du[pm->i][c] -= Jk * kin[k].n[c] / pm->Mi;
-                du[pm->j][c] += Jk * kin[k].n[c] / pm->Mj;
-            }
-        }
+        cr_body_velocity_changes(run, kin, run->imp, du);
         for (k = 0; k < run->n_pairs; k++) {
             const cr_pair *pm = &run->pair[k];
             const double *n = kin[k].n, *di = du[pm->i], *dj = du[pm->j];
