@@ -2,10 +2,13 @@
 (docs/images/<scene>.png).  ``make screenshots`` runs it.
 
 For each scene: one representative run is logged to a temporary ``.rrd`` (the runs below),
-Rerun's web viewer serves it (``rerun FILE --web-viewer``, bound to 127.0.0.1 on free
-ports), headless Chromium (Debian's ``/usr/bin/chromium``, driven by the Python
-``playwright`` package; no browser is downloaded) opens it with the time cursor inside the
-collision window (a ``#when=`` URL fragment), and the page is saved as a PNG.
+Rerun's web viewer app (``rerun --serve-web``, bound to 127.0.0.1 on free ports) opens it
+from a local HTTP server (``?url=http://.../scene.rrd``) in headless Chromium (Debian's
+``/usr/bin/chromium``, or ``CHROMIUM``; driven by the Python ``playwright`` package; no
+browser is downloaded; WebGL through SwiftShader, no GPU needed); the view is shot as
+opened (our blueprint: paused, the cursor at the first contact) and, for the late shots, the
+cursor moved by a click on the time panel's track; the page is saved as a PNG (a 256-colour
+palette, to keep it small).
 
 Needs: ``apt-get install chromium`` (and chromium-driver), ``pip install playwright`` in
 the venv (``make screenshots`` does the latter).  Prints one line per scene: the run, the
@@ -40,8 +43,18 @@ RUNS = {
     "oblique-pendulum": ("mujoco", "fig6.2", {"St": 1.0, "theta0": 30}),
     "oblique-free": ("pybullet", "fig6.3", {"St": 0.1, "theta0": 30}),
 }
+#: extra shots of a scene's log with the time cursor moved later: png name -> (scene, fraction
+#: of the since_contact timeline, i.e. of the time from first contact to the end of the run)
+LATE = {
+    "stokes-cradle-late": ("stokes-cradle", 0.97),   # both bridges ruptured (FS)
+    "oblique-free-late": ("oblique-free", 0.9),     # the pair far from where it met: the follow camera
+}
 WIDTH, HEIGHT = 1600, 1000
-WAIT_MS = int(os.environ.get('SCREENSHOT_WAIT_MS', '30000'))
+#: the time panel's track of the root entity (px, at WIDTH x HEIGHT; its ends are the
+#: timeline's ends): a click there moves the time cursor (a click on the ruler above it
+#: would set the time selection instead)
+TRACK_Y, TRACK_X0, TRACK_X1 = 819, 201, 1569
+WAIT_MS = int(os.environ.get('SCREENSHOT_WAIT_MS', '45000'))  #: software WebGL on a busy machine is slow
 
 
 def _free_port() -> int:
@@ -118,18 +131,48 @@ def _capture(page, png: Path) -> None:
     cdp.detach()
 
 
-def shoot(scene: str, out_dir: Path, tmp: Path, page, web_port: int, files: _FileServer) -> str:
-    rrd = tmp / f"{scene}.rrd"
-    info = _log_run(scene, rrd)
-    lo, hi = info["window"]
+def _open(page, web_port: int, files: _FileServer, rrd: Path) -> None:
+    """Open the log in a fresh page of the viewer (no state kept from the previous log)."""
     url = f"http://127.0.0.1:{web_port}/?url=http%3A%2F%2F127.0.0.1%3A{files.port}%2F{rrd.name}&renderer=webgl"
     page.goto(url)
     page.wait_for_timeout(WAIT_MS)  # wasm start-up, the file loaded, the views drawn (slow in software)
-    png = out_dir / f"{scene}.png"
-    _capture(page, png)
+
+
+def shoot(scene: str, out_dir: Path, tmp: Path, page, web_port: int, files: _FileServer) -> list[str]:
+    """The scene's shot as the log opens (the cursor at first contact, paused) and its late
+    shots (:data:`LATE`); one report line per PNG."""
+    rrd = tmp / f"{scene}.rrd"
+    info = _log_run(scene, rrd)
+    lo, hi = info["window"]
     r = info["result"]
-    return (f"{scene:17s} {r.engine:9s} {r.outcome:16s} collision window {lo:.6f}-{hi:.6f} s of 0-{r.sim_time:.6f} s  "
-            f"{rrd.stat().st_size / 1024:.0f} KiB -> {png.relative_to(REPO) if png.is_relative_to(REPO) else png}")
+    lines = []
+    shots = [(scene, None)] + [(name, f) for name, (s, f) in LATE.items() if s == scene]
+    _open(page, web_port, files, rrd)
+    for name, fraction in shots:  # in time order: the late shots move the cursor on
+        where = "as opened (first contact)"
+        if fraction is not None:
+            page.mouse.click(TRACK_X0 + fraction * (TRACK_X1 - TRACK_X0), TRACK_Y)
+            page.wait_for_timeout(max(WAIT_MS // 3, 5000))
+            where = f"cursor at {fraction:.0%} of first contact..end"
+        png = out_dir / f"{name}.png"
+        _capture(page, png)
+        _shrink(png)
+        lines.append(f"{name:19s} {r.engine:9s} {r.outcome:16s} window {lo:.6f}-{hi:.6f} s of 0-{r.sim_time:.6f} s, "
+                     f"{where}  -> {png.relative_to(REPO) if png.is_relative_to(REPO) else png} "
+                     f"({png.stat().st_size / 1024:.0f} KiB)")
+    return lines
+
+
+def _shrink(png: Path) -> None:
+    """Keep the PNG small for the repository: a 256-colour palette (the viewer's flat UI
+    loses nothing visible), when Pillow is there."""
+    try:
+        from PIL import Image
+    except ImportError:
+        return
+    with Image.open(png) as im:
+        small = im.convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT)
+    small.save(png, optimize=True)
 
 
 def main(argv=None) -> int:
@@ -159,7 +202,8 @@ def main(argv=None) -> int:
         viewer = _serve_viewer(web, grpc)
         try:
             for scene in scenes:
-                print(shoot(scene, out_dir, tmp, page, web, files), flush=True)
+                for line in shoot(scene, out_dir, tmp, page, web, files):
+                    print(line, flush=True)
         finally:
             ctx.close()
             files.close()

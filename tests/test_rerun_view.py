@@ -4,10 +4,15 @@ integration against its closed form; every logged state has its own time stamp."
 from __future__ import annotations
 
 import math
+import re
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 import rerun as rr
+import rerun.blueprint.components as rrbc
 
 import stokes_cradle as sc
 from stokes_cradle.runners.record.inspect import _flat
@@ -40,6 +45,15 @@ def test_a_release_run_opens_on_its_collision(tmp_path):
     margin = 0.15 * (t1 - t0)
     reader, bp = _blueprint(path)
     assert reader.recordings()[0].application_id == "stokes-cradle-newtons-cradle"
+    # the viewer applies a blueprint to the recordings of its application id only: the
+    # file's blueprint store must carry the recording's id, and ask to be active and default
+    assert [b.application_id for b in reader.blueprints()] == ["stokes-cradle-newtons-cradle"]
+    # and Rerun's own reader of the file sees the activation the viewer acts on
+    printed = subprocess.run([str(Path(sys.executable).with_name("rerun")), "rrd", "print", "-vv", str(path)],
+                             capture_output=True, text=True, timeout=60).stdout
+    assert re.search(r'BlueprintActivationCommand\(StoreId\(Blueprint, "stokes-cradle-newtons-cradle", "[^"]+"\), '
+                     r'make_active: true, make_default: true\)', printed), printed[-2000:]
+    assert bp["TimePanelBlueprint:play_state"][0][0] == rrbc.PlayState.Paused.value  # the cursor stays at first contact
     # on the since_contact timeline (time from the first touch, where the cursor opens):
     # the window from the contact (the timeline starts there) to the outcome + 15 %
     window = [0, round((min(t1 + margin, r.sim_time) - t0) * 1e9)]
@@ -130,6 +144,18 @@ def test_the_view_shows_the_film_the_spheres_and_one_colour_per_pair(tmp_path):
         if str(c.entity_path) == "/events" and "TextLog:text" in b.schema.names:
             texts = [row[0] for row in b.column("TextLog:text").to_pylist()]
     assert {"23 film: film intact", "23 film: glass transition reached", "23 film: ruptured"} <= labels, labels
+    # the state in words beside the gap (below it, off the spheres), RUPTURED once separated
+    tags = {x for c in chunks if str(c.entity_path) == "/rig/film_state/23"
+            for row in c.to_record_batch().column("Points3D:labels").to_pylist() if row for x in row}
+    assert {"23 bridge intact", "23 bridge RUPTURED"} <= tags, tags
+    # what happened, in words, against the run's own event list (the result, not the log):
+    # the first rebound's pair(s) and the bridges that ruptured
+    rebounds = [e for e in r.events if e["event"] == "rebound"]
+    first = sorted({e["pair"] for e in rebounds if e["t"] == rebounds[0]["t"]})
+    assert f"**First rebound: {' and '.join('pair ' + p for p in first)}**" in summary, summary
+    assert {e["pair"] for e in r.events if e["event"] == "separated"} == {"12", "23"}
+    assert "**Liquid bridge: ruptured**" in summary
+    assert any(t.startswith("pair 23 separates: the liquid bridge RUPTURES at t = ") for t in texts), texts
     gap12 = {col for q, col in colors["12"] if q == "gap"}
     gap23 = {col for q, col in colors["23"] if q == "gap"}
     assert gap12 and gap23 and gap12 != gap23  # one colour per pair
@@ -138,3 +164,24 @@ def test_the_view_shows_the_film_the_spheres_and_one_colour_per_pair(tmp_path):
     assert all(len(t.split(" at t = ")[1].split(" s")[0]) <= 12 for t in texts if " at t = " in t)
     info = inspect_rrd(path)
     assert info["pairs"]["12"]["gap_min"] == r.extra["pairs"]["12"]["x_min"]  # the raw float64 series is kept
+
+
+def test_the_story_names_the_first_rebound_and_the_bridges():
+    """The plain-words account (view_story) from a hand-made event list: the first rebound
+    by time (a tie in one step named as such), the rebound order, which bridges ruptured
+    and which held; times counted from the first contact."""
+    from stokes_cradle.runners.record.view_story import event_sentence, story_markdown
+
+    events = [(1.000, "12", "approach", "film contact"), (1.001, "23", "approach", "film contact"),
+              (1.002, "23", "rebound", "glass_transition at x=1e-5 m"), (1.003, "12", "rebound", "glass_transition"),
+              (1.005, "12", "agglomerated", "approach arrested"), (1.006, "23", "separated", "at x=1e-3 m"),
+              (1.006, "", "outcome", "NC")]
+    text = story_markdown(events, 1.0)
+    assert "**First rebound: pair 23**, 2.000 ms after first contact." in text
+    assert "Rebound order: pair 23, then pair 12." in text
+    assert "**Liquid bridge: ruptured for pair 23** (pair 12 held (agglomerated); pair 23 ruptured at 6.000 ms)" in text
+    tie = story_markdown([(0.0, "12", "rebound", "glass"), (0.0, "23", "rebound", "glass")], 0.0)
+    assert "First rebound: pair 12 and pair 23** together (in the same step)" in tie and "order" not in tie
+    assert "No pair rebounded" in story_markdown([(0.0, "12", "approach", ""), (1.0, "12", "separated", "")], 0.0)
+    assert event_sentence("outcome", "", "NC") == "outcome NC: pair 12 held, pair 23 separated"
+    assert story_markdown(events, None) == ""  # nothing met: no story

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from stokes_cradle.runners.record import view_style as style
+from stokes_cradle.runners.record.view_story import event_sentence
 from stokes_cradle.runners.record.rrd_files import distinct_ns, seconds_to_ns
 
 #: pair quantities the run loop may pass: name -> (label, unit)
@@ -90,8 +91,8 @@ class ColumnWriter:
             ev = self._events
             index = self._index(np.array([e[4] for e in ev], dtype=np.int64),
                                 np.asarray(seconds_to_ns([e[0] for e in ev])).astype(np.int64))
-            texts = [f"{kind}{' pair ' + pair if pair else ''} at t = {style.time_text(t, e[5] if len(e) > 5 else None)}"
-                     + (f": {detail}" if detail else "") for e in ev for t, pair, kind, detail in [e[:4]]]
+            texts = [f"{event_sentence(kind, pair, detail)} at t = {style.time_text(t, e[5] if len(e) > 5 else None)}"
+                     + (f": {detail}" if detail and kind != "outcome" else "") for e in ev for t, pair, kind, detail in [e[:4]]]
             levels = ["WARN" if e[2] == "unstable" else "INFO" for e in ev]
             columns = [*rr.TextLog.columns(text=texts, level=levels),
                        *rr.AnyValues.columns(event_t=np.array([e[0] for e in ev], dtype=np.float64),
@@ -227,7 +228,7 @@ class ColumnWriter:
     def _send_labels(self, frames: np.ndarray, radii, index, f: int, n_body: int) -> None:
         """The spheres' names above them (never on them), one point per sphere and frame."""
         rr, rec = self._rr, self._rec
-        lift = np.array([[0.0, 0.0, 1.35 * r] for r in radii])
+        offsets = style.sphere_label_offsets(frames, radii, self._planar_motion)
         if not self._labels_sent:
             rec.log("rig/labels", rr.Points3D.from_fields(labels=[f"sphere {b + 1}" for b in range(n_body)],
                                                           colors=[style.sphere_color(b) for b in range(n_body)],
@@ -235,7 +236,7 @@ class ColumnWriter:
                     static=True)
             self._labels_sent = True
         rec.send_columns("rig/labels", indexes=index, columns=rr.Points3D.columns(
-            positions=(frames + lift[None, :, :]).reshape(-1, 3)).partition([n_body] * f))
+            positions=(frames + offsets).reshape(-1, 3)).partition([n_body] * f))
 
     def _index(self, steps: np.ndarray, ns: np.ndarray) -> list:
         """The time columns of a send: ``step``, ``sim_time`` and, from the first contact
@@ -302,6 +303,7 @@ class ColumnWriter:
         """The film (or bridge) of every pair that met, as a cylinder per 3-D frame
         (:func:`stokes_cradle.runners.record.view_style.film_geometry`)."""
         rr, rec = self._rr, self._rec
+        tags = []  # (pair, label positions (F, 3), short state labels (F,))
         for pair, history in self._film_history.items():
             try:
                 i, j = int(pair[0]) - 1, int(pair[1]) - 1
@@ -312,8 +314,12 @@ class ColumnWriter:
             geo = style.film_geometry(frames[:, i, :], frames[:, j, :], radii[i], radii[j],
                                       self._film_extent.get(pair), style.state_at(history, times))
             name = "bridge" if self._bridge else "film"
+            away = style.film_tag_offsets(frames[:, i, :], frames[:, j, :], max(radii[i], radii[j]),
+                                          self._planar_motion, len(tags))
+            tags.append((pair, geo["centers"] + away,
+                         [f"{pair} bridge {style.film_tag(s)}" if s else "" for s in geo["labels"]]))
             if pair not in self._films_sent:
-                rec.log(f"rig/{name}/{pair}", rr.Cylinders3D.from_fields(show_labels=True,
+                rec.log(f"rig/{name}/{pair}", rr.Cylinders3D.from_fields(show_labels=False,
                                                                         fill_mode=rr.components.FillMode.Solid),
                         static=True)
                 self._films_sent.add(pair)
@@ -321,6 +327,11 @@ class ColumnWriter:
                 centers=geo["centers"], lengths=geo["lengths"], radii=geo["radii"], quaternions=geo["quaternions"],
                 colors=geo["colors"], labels=[f"{pair} {name}: {s}" if s else "" for s in geo["labels"]])
                 .partition([1] * f))
+        for pair, positions, labels in tags:  # the state in words below the gap, never on the spheres
+            color = style.pair_color(pair)
+            rec.send_columns(f"rig/film_state/{pair}", indexes=index, columns=rr.Points3D.columns(
+                positions=positions, labels=labels, colors=[color] * f,
+                radii=[0.01 * max(radii)] * f, show_labels=[True] * f).partition([1] * f))
 
     def _orientations(self, t: np.ndarray):
         """Orientations (xyzw, (n, N, 4)) of the buffered steps, integrated from their spins

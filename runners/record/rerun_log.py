@@ -67,6 +67,7 @@ from stokes_cradle.runners.record.rrd_files import (  # noqa: F401  (default_log
     check_log_folder, part_path, place_log, property_values, result_summary, default_log_path,
 )
 from stokes_cradle.runners.record.runlog import RunLog
+from stokes_cradle.runners.record.view_story import story_markdown
 from stokes_cradle.runners.json_clean import jsonable
 from stokes_cradle.scenes.film_model import model_record
 from stokes_cradle.scenes.params import ParameterError
@@ -210,7 +211,7 @@ class RerunLog(ColumnWriter, RunLog):
         self._quat = None                # orientations after the last flushed step (N, 4)
         self._t_prev = 0.0               # and that step's time (s)
         self._last_ns: int | None = None  # the last sim_time stamp sent (ns)
-        self._all_events: list[tuple] = []  # (t, pair, kind) of every event (the blueprint's window)
+        self._all_events: list[tuple] = []  # (t, pair, kind, detail) of every event (the window, the story)
         self._contact_pos = None         # sphere centres at the first contact event
         self._marks_sent = False         # the orientation marks' static geometry
         self._labels_sent = False        # the sphere labels' static part
@@ -332,7 +333,7 @@ class RerunLog(ColumnWriter, RunLog):
         self._events.append((float(t), str(pair) if pair is not None else "", str(kind),
                              "" if detail is None else str(detail), at, dt))
         self._note_film(float(t), str(pair or ""), str(kind), "" if detail is None else str(detail), gap)
-        self._all_events.append((float(t), str(pair or ""), str(kind)))
+        self._all_events.append((float(t), str(pair or ""), str(kind), "" if detail is None else str(detail)))
         if self._contact_pos is None and kind in ("approach", "contact"):
             if self._pos:
                 self._contact_pos = self._pos[-1]
@@ -387,7 +388,8 @@ class RerunLog(ColumnWriter, RunLog):
             self.status = "complete" if complete else "incomplete"
             rec.log("run/result", rr.TextDocument(json.dumps(jsonable(record), indent=1),
                                                   media_type=rr.MediaType.TEXT), static=True)
-            rec.log("run/summary", rr.TextDocument(style.result_markdown(jsonable(record)),
+            story = story_markdown(self._all_events, self._t_contact)
+            rec.log("run/summary", rr.TextDocument(style.result_markdown(jsonable(record), story),
                                                    media_type=rr.MediaType.MARKDOWN), static=True)
             rec.send_property("result", rr.AnyValues(**property_values(result_summary(record))))
             self._send_run_property(self.status, record.get("reason"))
@@ -495,7 +497,8 @@ class RerunLog(ColumnWriter, RunLog):
                 title = title.replace("(N)", f"({self._force_unit[1]})")
                 plots.append((title, [f"+ /{self._display_entity(p, q) or f'pairs/{p}/{q}'}" for p in pairs
                                       for q in qs if (p, q) in self._seen]))
-        for axis in ("v_x", "v_y", "spin"):
+        # head-on scenes: no spin plot (|omega| is round-off there; the series stays in the log)
+        for axis in ("v_x", "v_y", "spin") if self._planar_motion else ("v_x",):
             entities = [f"+ /{e}" for e in self._sphere_series if e.endswith("/" + axis)]
             if entities:
                 plots.append(({"spin": "sphere spin |omega| (rad/s)"}.get(axis, f"sphere velocity {axis} (m/s)"),

@@ -15,10 +15,9 @@ The blueprint (:func:`blueprint`) opens on the collision, not on the swing befor
   minimum gap survives zooming out.  The viewer can still pan and zoom to the whole run.
 - **time panel**: the ``sim_time`` timeline, the collision window as the time selection,
   looping over it, playback speed so that the window plays in about 10 s of wall time
-  (a 2 ms collision at 2e-4 x real time).  The blueprint of Rerun 0.41 cannot place the
-  time cursor (it starts where the viewer puts it, the start of the run in the web
-  viewer): click into the highlighted window of the time panel and press play to watch the
-  collision loop.
+  (a 2 ms collision at 2e-4 x real time), paused: the blueprint of Rerun 0.41 cannot place
+  the time cursor, the viewer opens it at the start of the active timeline, which is the
+  first contact on ``since_contact``; press play (space) to watch the collision loop.
 - **3-D**: two tabs.  ``contact`` looks at the first pair's contact point at first contact
   from about 4 sphere diameters away (side-on for head-on scenes, from above and in front
   for oblique scenes, whose doublet turns in the horizontal plane), so a 100 um bead fills
@@ -132,6 +131,20 @@ def _common_root(contents: Sequence[str]) -> str:
     return f"/{roots.pop()}" if len(roots) == 1 else "/"
 
 
+def event_log_view(timeline: str):
+    """The event log: the time on ``timeline`` and the plain-words text only (no entity
+    path or log level columns, which say nothing here)."""
+    import rerun.blueprint as rrb
+    from rerun.blueprint.encodings import TextLogColumn, TextLogColumnKind, TimelineColumn
+
+    columns = rrb.archetypes.TextLogColumns(
+        timeline_columns=[TimelineColumn(timeline, visible=True)],
+        text_log_columns=[TextLogColumn(TextLogColumnKind.EntityPath, visible=False),
+                          TextLogColumn(TextLogColumnKind.LogLevel, visible=False),
+                          TextLogColumn(TextLogColumnKind.Body, visible=True)])
+    return rrb.TextLogView(origin="/events", name="events", columns=columns)
+
+
 def blueprint(plots_spec, window, camera, scene_name: str, unit: str = "m", t_contact: float | None = None):
     """The viewer layout (module docstring).  ``plots_spec``: [(title, [entity paths])];
     ``window``: (t_lo, t_hi) s or None; ``camera``: (eye, target) or None, in the 3-D
@@ -164,15 +177,19 @@ def blueprint(plots_spec, window, camera, scene_name: str, unit: str = "m", t_co
     top = rrb.Horizontal(
         rrb.Tabs(contact, whole, active_tab=0),
         rrb.Vertical(
-            rrb.TextLogView(origin="/events", name="events"),
-            rrb.Tabs(rrb.TextDocumentView(origin="/run/summary", name="result"),
+            rrb.Tabs(rrb.TextDocumentView(origin="/run/summary", name="what happened, result"),
                      rrb.TextDocumentView(origin="/run/parameters", name="parameters"),
                      rrb.TextDocumentView(origin="/run/result", name="result (JSON)")),
+            event_log_view(timeline),
+            row_shares=[3, 2],
         ),
         column_shares=[3, 2],
     )
-    layout = rrb.Vertical(top, rrb.Grid(*plots), row_shares=[1, 1]) if plots else top
-    panel = {"timeline": timeline}
+    # three plots a row: each wide enough for the time axis to carry several tick labels
+    layout = rrb.Vertical(top, rrb.Grid(*plots, grid_columns=min(3, len(plots))), row_shares=[1, 1]) if plots else top
+    # paused: the cursor stays where the viewer opens it, at the start of since_contact
+    # (the first contact); press play to loop over the collision window
+    panel = {"timeline": timeline, "play_state": "paused"}
     if window is not None and window[1] > window[0]:
         lo_ns, hi_ns = int(round(window[0] * 1e9)), int(round(window[1] * 1e9))
         panel.update(time_selection=rrb.components.AbsoluteTimeRange(lo_ns, hi_ns), loop_mode="selection",

@@ -123,6 +123,50 @@ def film_state_after(kind: str, detail: str, scene: str, current: str | None) ->
     return current
 
 
+#: film state -> the short words of its 3-D tag
+FILM_TAGS = {"film intact": "intact", "rebounding": "rebounding", "glass transition reached": "glass transition",
+             "held (agglomerated)": "held", "dry contact": "dry contact", "ruptured": "RUPTURED"}
+
+
+def film_tag(state: str) -> str:
+    """The short words of a film state in the 3-D view (``RUPTURED`` in capitals)."""
+    return FILM_TAGS.get(state, state)
+
+
+def sphere_label_offsets(frames: np.ndarray, radii: Sequence[float], planar: bool) -> np.ndarray:
+    """Where each sphere's name goes, from its centre (m; (F, N, 3) for centres ``frames``
+    (F, N, 3)): 1.35 R above it (z up) for head-on scenes, seen side-on; for the oblique
+    scenes, seen from above, 1.4 R out from the spheres' mean centre in the horizontal
+    plane (so the name is never drawn on either sphere as the pair turns)."""
+    r = np.asarray(radii, dtype=float)[None, :, None]
+    up = np.zeros_like(frames)
+    up[..., 2] = 1.0
+    if not planar or frames.shape[1] < 2:
+        return 1.35 * r * up
+    out = frames - frames.mean(axis=1, keepdims=True)
+    out[..., 2] = 0.0
+    norm = np.linalg.norm(out, axis=2, keepdims=True)
+    direction = np.where(norm > 0, out / np.where(norm > 0, norm, 1.0), up)
+    return 1.4 * r * direction
+
+
+def film_tag_offsets(ci: np.ndarray, cj: np.ndarray, radius: float, planar: bool, k: int) -> np.ndarray:
+    """Where a pair's film-state words go, from the middle of its gap (m, (F, 3)): below
+    the line (z down, 1.3 R, or 1.85 R for every second pair so neighbouring pairs' words
+    do not overlap) for head-on scenes seen side-on; for the oblique scenes, seen from
+    above, 1.3 R sideways from the line of centres in the horizontal plane, on the side
+    towards the viewer (-y), clear of both spheres (1.6 R from either centre)."""
+    n = len(ci)
+    if not planar:
+        return np.tile([0.0, 0.0, -(1.3 + 0.55 * (k % 2)) * radius], (n, 1))
+    d = cj - ci
+    side = np.stack((-d[:, 1], d[:, 0], np.zeros(n)), axis=1)  # horizontal, normal to the line
+    side *= np.where(side[:, 1:2] > 0, -1.0, 1.0)               # towards -y
+    norm = np.linalg.norm(side, axis=1, keepdims=True)
+    side = np.where(norm > 0, side / np.where(norm > 0, norm, 1.0), np.array([0.0, -1.0, 0.0]))
+    return 1.3 * radius * side
+
+
 def state_at(history: Sequence[tuple[float, str]], t: np.ndarray) -> list[str | None]:
     """The state of one pair at each time ``t`` from its (time, state) history."""
     if not history:
@@ -167,9 +211,10 @@ def film_geometry(ci: np.ndarray, cj: np.ndarray, ri: float, rj: float, x_f: flo
             "radii": radius, "quaternions": _quaternion_z_to(u), "colors": colors, "labels": labels}
 
 
-def result_markdown(record: Mapping[str, Any]) -> str:
-    """The run's result as a markdown table (the viewer's result tab): outcome, the
-    restitution coefficients, the dimensionless numbers, final velocities, cost."""
+def result_markdown(record: Mapping[str, Any], story: str = "") -> str:
+    """The run's result as a markdown table (the viewer's result tab): outcome, what
+    happened in plain words (``story``: :func:`stokes_cradle.runners.record.view_story.story_markdown`),
+    the restitution coefficients, the dimensionless numbers, final velocities, cost."""
     def g(v, digits=4):
         if isinstance(v, float):
             return f"{v:.{digits}g}"
@@ -178,6 +223,8 @@ def result_markdown(record: Mapping[str, Any]) -> str:
     lines = [f"## {record.get('scene', '')} on {record.get('engine', '')}: **{record.get('outcome', '')}**", ""]
     if record.get("reason"):
         lines += [f"*{record['reason']}*", ""]
+    if story:
+        lines += [story, "### Result", ""]
     rest = record.get("restitution") or {}
     if rest:
         keys = sorted({k for r in rest.values() for k in (r or {})})
