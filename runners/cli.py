@@ -470,6 +470,11 @@ def main(argv: list[str] | None = None) -> int:
         except OSError as exc:  # a file the user named cannot be read or written
             where = f": {exc.filename}" if getattr(exc, "filename", None) else ""
             return _report_error(ctx, exc, process.EXIT_USAGE, f"cradle: error: {exc.strerror or exc}{where}")
+        except ImportError as exc:  # a Ctrl-C inside `import mujoco` comes wrapped in one
+            interruption = process.interruption_behind(exc)
+            if interruption is None:
+                raise
+            raise interruption from None
         except (EngineUnstable, RunUnstable) as exc:  # an unstable run carries its own diagnostic
             print(f"cradle: run unstable: {exc}", file=sys.stderr)
             if ctx.json and hasattr(exc, "result"):

@@ -26,8 +26,12 @@ moved to its requested path) is not cut short by an impatient second Ctrl-C.  Th
 command then prints ``cradle: interrupted`` and exits 128 + the signal number.  The
 ``cradle`` entry point installs the handlers before it imports numpy, the engines or
 Rerun (``import stokes_cradle`` loads none of them), so a Ctrl-C during those imports is
-the same one line; only the interpreter's own start-up (a few tens of milliseconds) comes
-before it.
+the same one line -- also inside ``import mujoco``, where the interruption arrives
+wrapped in an ImportError (:func:`interruption_behind`) -- and the modules of the command
+line itself load inside :mod:`stokes_cradle.runners.cli_entry`, which says the same
+line; only the interpreter's own start-up (site, the editable install's path hook: tens
+of milliseconds) comes before it and keeps Python's default (killed by SIGINT, which a
+shell reports as 130).
 """
 from __future__ import annotations
 
@@ -112,6 +116,20 @@ def install_signal_handlers():
                 pass
 
     return restore
+
+
+def interruption_behind(exc: BaseException) -> KeyboardInterrupt | None:
+    """The interruption (SIGINT/SIGTERM) that caused ``exc``, if any: a signal that lands
+    while a compiled extension initialises (``import mujoco``: pybind11 modules import
+    each other) reaches us as ``ImportError: initialization failed`` raised from the
+    :class:`KeyboardInterrupt`; followed along ``__cause__`` and ``__context__``."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
 
 
 def exit_code_of(exc: KeyboardInterrupt) -> tuple[int, str]:

@@ -2,7 +2,7 @@
 ``--json`` contract), for environments where the console script is not on PATH."""
 import sys
 
-from stokes_cradle.runners.cli import main
+from stokes_cradle.runners.cli_entry import main
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -15,15 +15,17 @@ import rerun as rr
 import rerun.blueprint.components as rrbc
 
 import stokes_cradle as sc
-from stokes_cradle.runners.record.inspect import _flat
+from stokes_cradle.runners.record.inspect import _flat, final_blueprint
 from stokes_cradle.runners.record.view import integrate_orientation, rotate
 
 
-def _blueprint(path):
-    """{component: value} of the file's blueprint store (views, time panel)."""
+def _blueprint(path, final=True):
+    """{component: value} of the file's final blueprint store (views, time panel; sent at
+    the end), or of the one sent at the start."""
     reader = rr.chunk.RrdReader(path)
     out: dict[str, list] = {}
-    for store in reader.blueprints():
+    chosen = final_blueprint(reader)
+    for store in chosen if final else [b for b in reader.blueprints() if b not in chosen]:
         for chunk in reader.stream(store=store):
             batch = chunk.to_record_batch()
             for name in batch.schema.names:
@@ -47,12 +49,21 @@ def test_a_release_run_opens_on_its_collision(tmp_path):
     assert reader.recordings()[0].application_id == "stokes-cradle-newtons-cradle"
     # the viewer applies a blueprint to the recordings of its application id only: the
     # file's blueprint store must carry the recording's id, and ask to be active and default
-    assert [b.application_id for b in reader.blueprints()] == ["stokes-cradle-newtons-cradle"]
+    assert [b.application_id for b in reader.blueprints()] == ["stokes-cradle-newtons-cradle"] * 2
+    # two layouts: one before any data (a viewer still loading the file, or watching it
+    # live, shows our views, not its own heuristic ones), the final one at the end
+    _, early = _blueprint(path, final=False)
+    assert early["TimePanelBlueprint:timeline"][0][0] == "sim_time" and "TimeAxis:view_range" not in early
+    early_views = {v[0] for v in early["ViewBlueprint:display_name"]}
+    assert {"events", "gap, log10(h / 1 µm)", "sphere velocity v_x (m/s)"} <= early_views, early_views
     # and Rerun's own reader of the file sees the activation the viewer acts on
     printed = subprocess.run([str(Path(sys.executable).with_name("rerun")), "rrd", "print", "-vv", str(path)],
                              capture_output=True, text=True, timeout=60).stdout
-    assert re.search(r'BlueprintActivationCommand\(StoreId\(Blueprint, "stokes-cradle-newtons-cradle", "[^"]+"\), '
-                     r'make_active: true, make_default: true\)', printed), printed[-2000:]
+    activations = re.findall(r'BlueprintActivationCommand\(StoreId\(Blueprint, "stokes-cradle-newtons-cradle", '
+                             r'"[^"]+"\), make_active: true, make_default: true\)', printed)
+    assert len(activations) == 2, printed[-2000:]
+    # the first layout comes before the data (the first step's series)
+    assert printed.index("BlueprintActivationCommand") < printed.index("/spheres/sphere_1/v_x")
     assert bp["TimePanelBlueprint:play_state"][0][0] == rrbc.PlayState.Paused.value  # the cursor stays at first contact
     # on the since_contact timeline (time from the first touch, where the cursor opens):
     # the window from the contact (the timeline starts there) to the outcome + 15 %

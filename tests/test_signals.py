@@ -27,11 +27,12 @@ def _start(args, tmp_path):
 
 def _wait_for(path: Path, proc, timeout=120.0):
     """Until the run is inside its loop: its .part file has grown past the static header
-    (~5 KB) by the first chunk of steps (20,000 steps), so the signal lands mid-loop."""
+    (tens of KB with the layout sent before any data) by the first chunk of steps (20,000
+    steps, ~1 MB), so the signal lands mid-loop."""
     deadline = time.time() + timeout
     while time.time() < deadline:
         parts = list(path.parent.glob(path.name + ".*.part"))
-        if parts and parts[0].stat().st_size > 50_000:
+        if parts and parts[0].stat().st_size > 300_000:
             return
         assert proc.poll() is None, proc.communicate()
         time.sleep(0.05)
@@ -135,3 +136,39 @@ def test_an_interrupted_verified_run_leaves_a_readable_log_saying_where_it_stopp
     assert "error check's level" in reason, reason
     assert ("SIGINT" in reason and "sim time t =" in reason) or "verified result was not reached" in reason
     assert not list(tmp_path.glob("v.rrd*.part"))
+
+
+#: a real SIGINT sent to the process itself at the moment a module named on the command
+#: line is looked up for import (a meta-path finder that finds nothing, so the import
+#: itself is the normal one): the signal lands exactly there, every time
+_SIGINT_AT_IMPORT = """
+import os, signal, sys
+target = sys.argv[1]
+class SigintAt:
+    def find_spec(self, name, path=None, target_=None):
+        if name == target:
+            sys.meta_path.remove(self)
+            os.kill(os.getpid(), signal.SIGINT)
+        return None
+sys.meta_path.insert(0, SigintAt())
+from stokes_cradle.runners.cli_entry import main
+sys.exit(main(sys.argv[2:]))
+"""
+
+
+@pytest.mark.parametrize("module", [
+    "mujoco._structs",               # inside `import mujoco`: mujoco._specs's pybind11 init imports it
+    "stokes_cradle.scenes.params",   # while the command line's own modules load, before its handlers
+])
+def test_ctrl_c_at_a_given_import_is_one_line(tmp_path, module):
+    """SIGINT inside ``import mujoco`` reaches Python as "ImportError: initialization
+    failed" raised from the KeyboardInterrupt (pybind11 wraps what a module's init
+    raises); SIGINT while cli.py's imports run comes before its handlers.  Both are the
+    one line and exit 130, no traceback."""
+    script = tmp_path / "sigint_at.py"
+    script.write_text(_SIGINT_AT_IMPORT)
+    env = dict(os.environ, XDG_CONFIG_HOME=str(tmp_path / "cfg"), XDG_DATA_HOME=str(tmp_path / "data"))
+    done = subprocess.run([sys.executable, str(script), module, "run", "wet-pair", "--engine", "mujoco"],
+                          capture_output=True, text=True, cwd=tmp_path, env=env, timeout=120)
+    assert done.returncode == 130 and done.stderr == "cradle: interrupted\n", done.stderr[-1500:]
+    assert done.stdout == ""

@@ -143,3 +143,30 @@ def test_orders_are_slopes_of_log_error_against_log_step():
     o = wp.observed_orders(pd.DataFrame(rows))
     v = o[o["kind"] == "velocity"].iloc[0]
     assert v["order"] == pytest.approx(2.0) and v["points"] == len(hs)
+
+
+def test_the_committed_diagrams_redraw_from_their_tables(tmp_path):
+    """scripts/replot_work_precision.py's replot: the committed report's tables (one case
+    of them, to keep it quick) draw its diagrams again without running anything, at
+    200 dpi, with the ladders' labels recovered for a table written without them; the
+    axis labels are mathtext symbols with units."""
+    import pandas as pd
+    from PIL import Image
+
+    from stokes_cradle.runners.bench import wp_plots
+    from stokes_cradle.runners.bench.wp_report import replot
+
+    src = Path(__file__).resolve().parent.parent / "docs" / "images" / "work-precision"
+    table = pd.read_csv(src / "work_precision.csv")
+    one = table[table["case"] == "dry-hertz"].drop(columns=["ladder_label"], errors="ignore")
+    assert len(one) > 5
+    one.to_csv(tmp_path / "work_precision.csv", index=False)
+    orders = pd.read_csv(src / "work_precision_orders.csv")
+    orders[orders["case"] == "dry-hertz"].to_csv(tmp_path / "work_precision_orders.csv", index=False)
+    (tmp_path / "references.json").write_text((src / "references.json").read_text())
+    paths = replot(tmp_path)
+    assert tmp_path / "dry-hertz.png" in paths
+    for path in paths:
+        with Image.open(path) as im:
+            assert round(im.info["dpi"][0]) == 200, path
+    assert all("$" in label for label in wp_plots.KIND_LABELS.values())

@@ -39,7 +39,7 @@ import os
 import time
 from pathlib import Path
 
-from stokes_cradle.runners.bench.wp_cases import (NATIVE_LADDER, RIG_LADDERS, THEORY_LADDERS, Case, Ladder,
+from stokes_cradle.runners.bench.wp_cases import (NATIVE_LADDER, OTHER_LADDER_LABELS, RIG_LADDERS, THEORY_LADDERS, Case, Ladder,
                                                   case_values, select)
 from stokes_cradle.runners.bench.wp_reference import errors, published_check, reference, theory_reference
 
@@ -188,7 +188,7 @@ def _rig_lines(case: Case, engine: str, sz: _Sizes):
     if engine == "mujoco" and not sz.quick:
         lines += [(RIG_LADDERS[name], RIG_LADDERS[name].values) for name in case.ladders]
         if case.fixed:
-            lines.append((Ladder("fixed", "fixed dt", "s", tuple(case.fixed), (), None), tuple(case.fixed)))
+            lines.append((Ladder("fixed", OTHER_LADDER_LABELS["fixed"], "s", tuple(case.fixed), (), None), tuple(case.fixed)))
     return lines
 
 
@@ -219,7 +219,7 @@ def _run_case(case: Case, engines, sz: _Sizes, say) -> tuple[list, dict]:
             th_ref = ref if case.reference != "rig" else None
             for name in case.theory:
                 if name == "model":
-                    lad = Ladder("model", "binary collisions (another model)", "-", (0.0,), (0.0,), 0.0)
+                    lad = Ladder("model", OTHER_LADDER_LABELS["model"], "-", (0.0,), (0.0,), 0.0)
                     rows.append(_point(case, spec, ref, "theory", None, lad, 0.0,
                                        _theory_call(case, spec, "model", None), sz, "theory"))
                     continue
@@ -233,7 +233,7 @@ def _run_case(case: Case, engines, sz: _Sizes, say) -> tuple[list, dict]:
                     rows.append(_point(case, spec, th_ref, "theory", None, lad, v, _theory_call(case, spec, name, v),
                                        sz, "theory"))
             if case.reference == "closed-form":  # the closed form's own cost: a run with no error
-                lad = Ladder("closed_form", "closed form (exact)", "-", (0.0,), (0.0,), 0.0)
+                lad = Ladder("closed_form", OTHER_LADDER_LABELS["closed_form"], "-", (0.0,), (0.0,), 0.0)
                 rows.append(_point(case, spec, ref, "theory", None, lad, 0.0, _theory_call(case, spec, "model", None),
                                    sz, "theory"))
             continue
@@ -252,7 +252,7 @@ def _run_case(case: Case, engines, sz: _Sizes, say) -> tuple[list, dict]:
             if verify_supported() and not engine.endswith("-native") and kernel in (None, loops[0]):
                 if engine == "pybullet" and sz.quick:
                     continue
-                lad = Ladder("verified", "verified runs, --tol", "-", TOLS, (DEFAULT_TOL,), DEFAULT_TOL)
+                lad = Ladder("verified", OTHER_LADDER_LABELS["verified"], "-", TOLS, (DEFAULT_TOL,), DEFAULT_TOL)
                 for t in _values(lad, sz):
                     rows.append(_point(case, spec, ref, engine, kernel, lad, t, _verified_call(spec, engine, t, kernel),
                                        sz, "verified"))

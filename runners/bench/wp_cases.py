@@ -75,6 +75,12 @@ class Ladder:
     settings: Callable[[float], Any] | None = None
 
 
+#: the labels of the ladders the work-precision run makes per case (fixed steps, the
+#: theory's other model and closed form, verified runs)
+OTHER_LADDER_LABELS = {"fixed": "fixed dt", "model": "binary collisions (another model)",
+                       "closed_form": "closed form (exact)", "verified": "verified runs, --tol"}
+
+
 def _one(name: str) -> Callable[[float], NumericalSettings]:
     return lambda v: NumericalSettings(**{name: v})
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from stokes_cradle.runners.sweep.figure_style import DEFAULT_DPI, OKABE_ITO
+from stokes_cradle.runners.sweep.figure_style import DEFAULT_DPI, OKABE_ITO, symbol
 from stokes_cradle.runners.sweep.plots import import_matplotlib
 
 ERROR_FLOOR = 1e-13
@@ -37,8 +37,11 @@ ENGINE_STYLES = {("mujoco", "compiled"): "-", ("mujoco", "python"): (0, (5, 1.5)
                  ("mujoco-native", "-"): "-.", ("pybullet-native", "-"): (0, (3, 1, 1, 1, 1, 1)),
                  ("theory", "-"): ":"}
 WRONG_COLOR = "#D55E00"
-KIND_LABELS = {"velocity": "velocity error / v_imp (-)", "e": "restitution error |e - e_ref| (-)",
-               "theta_R": "theta_R error (deg)"}
+KIND_LABELS = {"velocity": r"velocity error $|v - v_\mathrm{ref}| / v_\mathrm{imp}$ (-)",
+               "e": r"restitution error $|e - e_\mathrm{ref}|$ (-)",
+               "theta_R": r"$\theta_R$ error $|\theta_R - \theta_{R,\mathrm{ref}}|$ (deg)"}
+#: the panels' titles (mathtext)
+KIND_TITLES = {"velocity": "velocities", "theta_R": r"rotation $\theta_R$"}
 KIND_COLUMNS = {"velocity": "err_velocity", "e": "err_e", "theta_R": "err_theta_R"}
 EST_COLUMNS = {"velocity": "est_velocity", "e": "est_e", "theta_R": "est_theta_R"}
 
@@ -115,9 +118,9 @@ def plot_case(df, orders, path: Path, *, load=None, repeats=None) -> Path:
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel(f"CPU time per run (s, min of {repeats or '?'} runs)")
-        ax.set_ylabel(KIND_LABELS[kind] if kind != "e" else f"|{_e_key(df)} - {_e_key(df)},ref| (-)")
+        ax.set_ylabel(KIND_LABELS[kind] if kind != "e" else _e_label(_e_key(df)))
         ax.grid(True, which="both", alpha=0.25)
-        ax.set_title(kind if kind != "e" else _e_key(df))
+        ax.set_title(KIND_TITLES.get(kind, kind) if kind != "e" else f"restitution {symbol(_e_key(df))}")
     (m,) = axes[0].plot([], [], ls="none", marker="o", ms=13, mfc="none", mec="k", mew=1.6)
     (w,) = axes[0].plot([], [], ls="none", marker="x", ms=10, color=WRONG_COLOR, mew=2.0)
     handles += [m, w]
@@ -137,6 +140,12 @@ def plot_case(df, orders, path: Path, *, load=None, repeats=None) -> Path:
 
 def _e_key(df) -> str:
     return str(df["e_key"].iloc[0]) if "e_key" in df and df["e_key"].notna().any() else "e"
+
+
+def _e_label(key: str) -> str:
+    """The restitution panel's y label in mathtext: ``e_w`` -> ``$|e_{w} - e_{w}^{ref}|$ (-)``."""
+    sym = symbol(key).strip("$")
+    return rf"$|{sym} - {sym}^{{\mathrm{{ref}}}}|$ (-)"
 
 
 def plot_accuracy(df, path: Path) -> Path | None:

@@ -90,7 +90,7 @@ def write(df, out: Path, plots: bool = True) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     paths = []
     table = out / "work_precision.csv"
-    df.drop(columns=[c for c in ("title", "ladder_label") if c in df]).to_csv(table, index=False, float_format="%.6g")
+    df.drop(columns=[c for c in ("title",) if c in df]).to_csv(table, index=False, float_format="%.6g")
     paths.append(table)
     orders = df.attrs.get("orders")
     if orders is not None and len(orders):
@@ -104,12 +104,43 @@ def write(df, out: Path, plots: bool = True) -> list[Path]:
     paths.append(refs)
     if not plots or not len(df):
         return paths
+    return paths + plot_all(df, orders, out)
+
+
+def replot(out: Path) -> list[Path]:
+    """The diagrams again from a written report (work_precision.csv,
+    work_precision_orders.csv, references.json in ``out``), without running anything: for
+    a change of the figures' style.  A table written before the ladders' labels were kept
+    in it gets them from the ladder definitions."""
+    import pandas as pd
+
+    from stokes_cradle.runners.bench.wp_cases import NATIVE_LADDER, OTHER_LADDER_LABELS, RIG_LADDERS, THEORY_LADDERS
+
+    out = Path(out)
+    df = pd.read_csv(out / "work_precision.csv")
+    refs = json.loads((out / "references.json").read_text())
+    df["title"] = df["case"].map(refs.get("titles", {})).fillna(df["case"])
+    if "ladder_label" not in df:
+        labels = {n: lad.label for n, lad in {**RIG_LADDERS, **THEORY_LADDERS}.items()}
+        labels.update({NATIVE_LADDER.name: NATIVE_LADDER.label, **OTHER_LADDER_LABELS})
+        df["ladder_label"] = df["ladder"].map(labels).fillna(df["ladder"])
+    orders_path = out / "work_precision_orders.csv"
+    orders = pd.read_csv(orders_path) if orders_path.exists() else None
+    load = refs.get("load_1min")
+    return plot_all(df, orders, out, load=load, repeats=refs.get("repeats"))
+
+
+def plot_all(df, orders, out: Path, load=None, repeats=None) -> list[Path]:
+    """<case>.png per case, accuracy.png and defaults.png (:mod:`stokes_cradle.runners.bench.wp_plots`)."""
     from stokes_cradle.runners.bench.wp_plots import plot_accuracy, plot_case, plot_defaults
+
+    load = df.attrs.get("load") if load is None else load
+    repeats = df.attrs.get("repeats") if repeats is None else repeats
+    paths = []
 
     for case, g in df.groupby("case", sort=False):
         o = orders[orders["case"] == case] if orders is not None and len(orders) else None
-        paths.append(plot_case(g, o, out / f"{case}.png", load=df.attrs.get("load"),
-                               repeats=df.attrs.get("repeats")))
+        paths.append(plot_case(g, o, out / f"{case}.png", load=load, repeats=repeats))
     for fn, name in ((plot_accuracy, "accuracy.png"), (plot_defaults, "defaults.png")):
         p = fn(df, out / name)
         if p is not None:

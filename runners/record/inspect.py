@@ -223,14 +223,32 @@ def _pair_extremes(series, exact_t: dict) -> dict[str, dict[str, Any]]:
     return pairs_out
 
 
+def final_blueprint(reader) -> list:
+    """[the blueprint store of the log's final layout] (its root container is named
+    :data:`stokes_cradle.runners.record.view.FINAL_LAYOUT`), else [the last store] (a log
+    written before the layout was sent twice), or []."""
+    from stokes_cradle.runners.record.view import FINAL_LAYOUT
+
+    stores = list(reader.blueprints())
+    for store in stores:
+        for chunk in reader.stream(store=store):
+            if chunk.entity_path.startswith("/container/"):
+                name = _col(chunk.to_record_batch(), "ContainerBlueprint:display_name")
+                if name is not None and FINAL_LAYOUT in _strings(name):
+                    return [store]
+    return stores[-1:]
+
+
 def _views(reader) -> tuple[list[tuple[str, str]], str | None]:
     """(kind, title) of every view in the file's blueprint, e.g. ('TimeSeries', 'gap (m)'),
     and None; or the views read before a blueprint chunk could not be read, and why (the
-    blueprint is a convenience: the inspection goes on, the reason is reported)."""
+    blueprint is a convenience: the inspection goes on, the reason is reported).  A log
+    holds the layout sent at its start and the final one sent at its end, which the viewer
+    ends on: the final one is read (:func:`final_blueprint`)."""
     views = []
     note = None
     try:
-        for store in reader.blueprints():
+        for store in final_blueprint(reader):
             for chunk in reader.stream(store=store):
                 if not chunk.entity_path.startswith("/view/") or chunk.entity_path.endswith("ViewContents"):
                     continue

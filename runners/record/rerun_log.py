@@ -283,6 +283,12 @@ class RerunLog(ColumnWriter, RunLog):
         rec.log("/", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         if self._view_scale != 1.0:
             rec.log("rig", rr.Transform3D(scale=self._view_scale), static=True)
+        # the layout before any data: a viewer reads a file front to back and builds its
+        # own heuristic layout until a blueprint arrives, so one sent only at the end (as
+        # before) left a slow viewer -- a large log, software rendering, a live stream, a
+        # killed run's .part -- showing the wrong views; end() sends the final one (the
+        # collision window, the camera), which replaces this
+        rec.send_blueprint(self._blueprint(expected=True), make_active=True, make_default=True)
 
     def step(self, t: float, positions: Sequence, pairs: Mapping[str, Mapping[str, float]],
              spins: Sequence | None = None) -> None:
@@ -482,29 +488,41 @@ class RerunLog(ColumnWriter, RunLog):
             "meta": getattr(rig, "meta", None),
         })
 
-    def _blueprint(self):
+    def _expected_series(self) -> tuple[set[tuple[str, str]], list[str]]:
+        """The (pair, quantity) series and sphere series a run of this scene will log, for
+        the blueprint sent before any data: the head-on quantities, and the tangential
+        ones for oblique scenes; the spheres' v_x (v_y and spin for oblique scenes)."""
+        qs = ("gap", "v_n", "pressure", "F_n") + (("F_t", "F_c", "beta", "omega", "xi") if self._planar_motion else ())
+        axes = ("v_x", "v_y", "spin") if self._planar_motion else ("v_x",)
+        n = len(self._radii or ())
+        return ({(p, q) for p in self._pair_names for q in qs},
+                [f"spheres/sphere_{b + 1}/{a}" for b in range(n) for a in axes])
+
+    def _blueprint(self, expected: bool = False):
         """Viewer layout (:func:`stokes_cradle.runners.record.view.blueprint`): 3-D contact
         and rig tabs with the event log on top, the pair time series below, all opening on
-        the collision window."""
+        the collision window; ``expected``: from the series the run will log (at its
+        start: no window or camera yet), else from those it logged."""
         from stokes_cradle.runners.record.view import blueprint, collision_window, contact_camera
 
-        pairs = self._pair_names or sorted({p for p, _ in self._seen})
-        present = {q for _, q in self._seen}
+        seen, sphere_series = self._expected_series() if expected else (self._seen, self._sphere_series)
+        pairs = self._pair_names or sorted({p for p, _ in seen})
+        present = {q for _, q in seen}
         plots = []
         for title, quantities in _PLOT_GROUPS:
             qs = [q for q in quantities if q in present]
             if qs:
                 title = title.replace("(N)", f"({self._force_unit[1]})")
                 plots.append((title, [f"+ /{self._display_entity(p, q) or f'pairs/{p}/{q}'}" for p in pairs
-                                      for q in qs if (p, q) in self._seen]))
+                                      for q in qs if (p, q) in seen]))
         # head-on scenes: no spin plot (|omega| is round-off there; the series stays in the log)
         for axis in ("v_x", "v_y", "spin") if self._planar_motion else ("v_x",):
-            entities = [f"+ /{e}" for e in self._sphere_series if e.endswith("/" + axis)]
+            entities = [f"+ /{e}" for e in sphere_series if e.endswith("/" + axis)]
             if entities:
                 plots.append(({"spin": "sphere spin |omega| (rad/s)"}.get(axis, f"sphere velocity {axis} (m/s)"),
                               entities))
         for q in sorted(q for q in present if q not in PAIR_QUANTITIES):
-            plots.append((q, [f"+ /pairs/{p}/{q}" for p in pairs if (p, q) in self._seen]))
+            plots.append((q, [f"+ /pairs/{p}/{q}" for p in pairs if (p, q) in seen]))
         window = collision_window(self._all_events, self._span)
         camera = None
         radius = max(self._radii) if self._radii else self._radius_default
@@ -513,4 +531,5 @@ class RerunLog(ColumnWriter, RunLog):
             camera = contact_camera(np.asarray(self._contact_pos) * self._view_scale, radius * self._view_scale,
                                     scene.startswith("oblique"))
         unit = "m" if self._view_scale == 1.0 else f"{1.0 / self._view_scale:g} m"
-        return blueprint(plots, window, camera, getattr(self.spec, "scene", ""), unit, self._t_contact)
+        return blueprint(plots, window, camera, getattr(self.spec, "scene", ""), unit, self._t_contact,
+                         final=not expected)

@@ -13,6 +13,14 @@ The blueprint (:func:`blueprint`) opens on the collision, not on the swing befor
   logged with MinMax aggregation (``SeriesLines(aggregation_policy='MinMax')``, set in
   :mod:`stokes_cradle.runners.record.rerun_log`), so a one-step force spike or the
   minimum gap survives zooming out.  The viewer can still pan and zoom to the whole run.
+- **sent twice**: a layout before any data (the views the run will fill, on ``sim_time``;
+  :data:`START_LAYOUT`), because a viewer reads a file front to back and shows its own
+  heuristic layout until a blueprint arrives -- with the layout only at the end, a viewer
+  still loading a large log (software rendering, a busy machine), a live stream or a
+  killed run's ``.part`` showed Rerun's default views; and the final layout at the end
+  (the window, the camera below; :data:`FINAL_LAYOUT`), which replaces it.  Both are
+  ``make_active`` and ``make_default`` for the scene's application id (the viewer applies a
+  blueprint only to recordings of its own application id).
 - **time panel**: the ``sim_time`` timeline, the collision window as the time selection,
   looping over it, playback speed so that the window plays in about 10 s of wall time
   (a 2 ms collision at 2e-4 x real time), paused: the blueprint of Rerun 0.41 cannot place
@@ -145,12 +153,20 @@ def event_log_view(timeline: str):
     return rrb.TextLogView(origin="/events", name="events", columns=columns)
 
 
-def blueprint(plots_spec, window, camera, scene_name: str, unit: str = "m", t_contact: float | None = None):
+#: the name of the layout's root container: the final layout (sent when the run ends) and
+#: the one sent before any data (replaced by the final one); a log holds both
+FINAL_LAYOUT = "stokes-cradle view"
+START_LAYOUT = "stokes-cradle view at the run's start (the final one replaces it)"
+
+
+def blueprint(plots_spec, window, camera, scene_name: str, unit: str = "m", t_contact: float | None = None,
+              final: bool = True):
     """The viewer layout (module docstring).  ``plots_spec``: [(title, [entity paths])];
     ``window``: (t_lo, t_hi) s or None; ``camera``: (eye, target) or None, in the 3-D
     views' unit ``unit`` (``m``, or e.g. ``0.0001 m`` for magnified tiny spheres);
     ``t_contact``: the first contact (s): the views then run on the ``since_contact``
-    timeline (time from that contact, which starts there, so the cursor opens on it)."""
+    timeline (time from that contact, which starts there, so the cursor opens on it).  ``final``: the
+    layout of a finished log (else the one sent before any data, :data:`START_LAYOUT`)."""
     import rerun.blueprint as rrb
 
     timeline = "sim_time"
@@ -186,7 +202,9 @@ def blueprint(plots_spec, window, camera, scene_name: str, unit: str = "m", t_co
         column_shares=[3, 2],
     )
     # three plots a row: each wide enough for the time axis to carry several tick labels
-    layout = rrb.Vertical(top, rrb.Grid(*plots, grid_columns=min(3, len(plots))), row_shares=[1, 1]) if plots else top
+    name = FINAL_LAYOUT if final else START_LAYOUT
+    layout = (rrb.Vertical(top, rrb.Grid(*plots, grid_columns=min(3, len(plots))), row_shares=[1, 1], name=name)
+              if plots else rrb.Vertical(top, name=name))
     # paused: the cursor stays where the viewer opens it, at the start of since_contact
     # (the first contact); press play to loop over the collision window
     panel = {"timeline": timeline, "play_state": "paused"}
