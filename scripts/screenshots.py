@@ -49,7 +49,12 @@ LATE = {
     "stokes-cradle-late": ("stokes-cradle", 0.97),   # both bridges ruptured (FS)
     "oblique-free-late": ("oblique-free", 0.9),     # the pair far from where it met: the follow camera
 }
+#: a sweep whose recordings open side by side (``sweep --log DIR``): scene, engine, varied
+#: input, fixed values; shot with the recordings panel opened
+SWEEP = ("wet-pair", "mujoco", {"St": [0.5, 2.0, 8.0]}, {"preset": "fig6.2"})
 WIDTH, HEIGHT = 1600, 1000
+#: the top bar's button that opens the left (recordings and blueprint) panel (px)
+LEFT_PANEL_BUTTON = (1519, 17)
 #: the time panel's track of the root entity (px, at WIDTH x HEIGHT; its ends are the
 #: timeline's ends): a click there moves the time cursor (a click on the ruler above it
 #: would set the time selection instead)
@@ -163,6 +168,30 @@ def shoot(scene: str, out_dir: Path, tmp: Path, page, web_port: int, files: _Fil
     return lines
 
 
+def shoot_sweep(out_dir: Path, tmp: Path, page, web_port: int, files: _FileServer) -> str:
+    """A sweep's recordings (one per point, :data:`SWEEP`) opened together (several ``url``
+    parameters), the recordings panel opened: one report line."""
+    from urllib.parse import quote
+
+    import stokes_cradle as sc
+
+    scene, engine, vary, fixed = SWEEP
+    folder = tmp / "sweep"
+    table = sc.sweep(scene, vary, engine=engine, out=tmp / "sweep.csv", log_dir=folder, progress=False, **fixed)
+    logs = sorted(folder.glob("*.rrd"))
+    urls = "&".join(f"url={quote(f'http://127.0.0.1:{files.port}/sweep/{p.name}', safe='')}" for p in logs)
+    page.goto(f"http://127.0.0.1:{web_port}/?{urls}&renderer=webgl")
+    page.wait_for_timeout(WAIT_MS)
+    page.mouse.click(*LEFT_PANEL_BUTTON)
+    page.wait_for_timeout(max(WAIT_MS // 3, 5000))
+    png = out_dir / f"sweep-{scene}.png"
+    _capture(page, png)
+    _shrink(png)
+    outcomes = ", ".join(str(o) for o in table["outcome"])
+    return (f"sweep-{scene:13s} {engine:9s} {len(logs)} recordings ({outcomes}) side by side  -> "
+            f"{png.relative_to(REPO) if png.is_relative_to(REPO) else png} ({png.stat().st_size / 1024:.0f} KiB)")
+
+
 def _shrink(png: Path) -> None:
     """Keep the PNG small for the repository: a 256-colour palette (the viewer's flat UI
     loses nothing visible), when Pillow is there."""
@@ -179,6 +208,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default=str(REPO / "docs" / "images"), help="folder for the PNGs")
     ap.add_argument("--scenes", default=",".join(RUNS), help="comma-separated scenes")
+    ap.add_argument("--no-sweep", dest="sweep", action="store_false", help="leave out the sweep's shot")
     args = ap.parse_args(argv)
     if not (Path(CHROMIUM).is_file() or shutil.which(CHROMIUM)):
         print(f"screenshots: no browser at CHROMIUM={CHROMIUM}: apt-get install chromium, or set CHROMIUM to its path",
@@ -204,6 +234,8 @@ def main(argv=None) -> int:
             for scene in scenes:
                 for line in shoot(scene, out_dir, tmp, page, web, files):
                     print(line, flush=True)
+            if args.sweep:
+                print(shoot_sweep(out_dir, tmp, page, web, files), flush=True)
         finally:
             ctx.close()
             files.close()

@@ -196,3 +196,6 @@ def test_the_story_names_the_first_rebound_and_the_bridges():
     assert "No pair rebounded" in story_markdown([(0.0, "12", "approach", ""), (1.0, "12", "separated", "")], 0.0)
     assert event_sentence("outcome", "", "NC") == "outcome NC: pair 12 held, pair 23 separated"
     assert story_markdown(events, None) == ""  # nothing met: no story
+    # a dry pair (Newton's cradle) has no bridge: its separation ends a dry contact
+    dry = story_markdown([(0.0, "12", "contact", ""), (1e-4, "12", "separated", "at separation")], 0.0)
+    assert "**Dry contact (no liquid)**: pair 12 parts at 100.00 µs." in dry and "bridge" not in dry

@@ -91,7 +91,8 @@ class ColumnWriter:
             ev = self._events
             index = self._index(np.array([e[4] for e in ev], dtype=np.int64),
                                 np.asarray(seconds_to_ns([e[0] for e in ev])).astype(np.int64))
-            texts = [f"{event_sentence(kind, pair, detail)} at t = {style.time_text(t, e[5] if len(e) > 5 else None)}"
+            dry = getattr(self.spec, "scene", "") == "newtons-cradle"
+            texts = [f"{event_sentence(kind, pair, detail, dry)} at t = {style.time_text(t, e[5] if len(e) > 5 else None)}"
                      + (f": {detail}" if detail and kind != "outcome" else "") for e in ev for t, pair, kind, detail in [e[:4]]]
             levels = ["WARN" if e[2] == "unstable" else "INFO" for e in ev]
             columns = [*rr.TextLog.columns(text=texts, level=levels),
@@ -317,7 +318,7 @@ class ColumnWriter:
             away = style.film_tag_offsets(frames[:, i, :], frames[:, j, :], max(radii[i], radii[j]),
                                           self._planar_motion, len(tags))
             tags.append((pair, geo["centers"] + away,
-                         [f"{pair} bridge {style.film_tag(s)}" if s else "" for s in geo["labels"]]))
+                         [style.film_tag(pair, s) if s else "" for s in geo["labels"]]))
             if pair not in self._films_sent:
                 rec.log(f"rig/{name}/{pair}", rr.Cylinders3D.from_fields(show_labels=False,
                                                                         fill_mode=rr.components.FillMode.Solid),

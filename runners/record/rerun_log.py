@@ -64,7 +64,7 @@ from stokes_cradle.runners.record import view_style as style
 from stokes_cradle.runners.record.live_viewer import DEFAULT_URL, FLUSH_TIMEOUT_S, check_viewer, spawn_viewer
 from stokes_cradle.runners.record.rerun_columns import PAIR_QUANTITIES, ColumnWriter
 from stokes_cradle.runners.record.rrd_files import (  # noqa: F401  (default_log_path: the public name)
-    check_log_folder, part_path, place_log, property_values, result_summary, default_log_path,
+    check_log_folder, part_path, place_log, property_values, result_summary, default_log_path, rig_record,
 )
 from stokes_cradle.runners.record.runlog import RunLog
 from stokes_cradle.runners.record.view_story import story_markdown
@@ -77,18 +77,6 @@ APPLICATION_ID = "stokes-cradle"  #: prefix: a run's application id is stokes-cr
 
 def application_id(scene: str) -> str:
     return f"{APPLICATION_ID}-{scene}"
-
-#: time-series views of the blueprint: title -> quantities plotted together
-_PLOT_GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("gap, log10(h / 1 µm)", ("gap",)),
-    ("approach speed v_n (m/s)", ("v_n",)),
-    ("axis pressure, sign(p) log10(1 + |p| / 1 Pa)", ("pressure",)),
-    ("forces F_n, F_t, F_c (N)", ("F_n", "F_t", "F_c")),
-    ("beta (rad)", ("beta",)),
-    ("omega, xi (rad/s)", ("omega", "xi")),
-)
-
-
 
 
 class RerunLog(ColumnWriter, RunLog):
@@ -232,7 +220,7 @@ class RerunLog(ColumnWriter, RunLog):
             "interactions": list(getattr(spec, "interactions", ()) or ()),
             "params": jsonable(dict(getattr(spec, "values", {}) or {})),
             "model": jsonable(model_record(dict(getattr(spec, "values", {}) or {}))),
-            "rig": self._rig_record(rig),
+            "rig": rig_record(rig),
             "log": {"max_frames_per_s": self.max_frames_per_s, "chunk_steps": self.chunk_steps, "rerun_sdk": rr.__version__},
         }
         rec.log("run/spec", rr.TextDocument(json.dumps(info, indent=1), media_type=rr.MediaType.TEXT), static=True)
@@ -473,21 +461,6 @@ class RerunLog(ColumnWriter, RunLog):
         self._rec.send_property("run", self._rr.AnyValues(**values))
 
     # --------------------------------------------------------------- internals
-    @staticmethod
-    def _rig_record(rig: Any) -> dict | None:
-        if rig is None:
-            return None
-        return jsonable({
-            "name": getattr(rig, "name", None),
-            "spheres": [{"name": s.name, "radius": s.radius, "mass": s.mass, "position": s.position,
-                         "velocity": s.velocity} for s in getattr(rig, "spheres", ())],
-            "strings": [{"name": s.name, "sphere": s.sphere, "pivot": s.pivot, "length": s.length}
-                        for s in getattr(rig, "strings", ())],
-            "pairs": [list(p) for p in getattr(rig, "pairs", ())],
-            "gravity": getattr(rig, "gravity", None),
-            "meta": getattr(rig, "meta", None),
-        })
-
     def _expected_series(self) -> tuple[set[tuple[str, str]], list[str]]:
         """The (pair, quantity) series and sphere series a run of this scene will log, for
         the blueprint sent before any data: the head-on quantities, and the tangential
@@ -503,13 +476,13 @@ class RerunLog(ColumnWriter, RunLog):
         and rig tabs with the event log on top, the pair time series below, all opening on
         the collision window; ``expected``: from the series the run will log (at its
         start: no window or camera yet), else from those it logged."""
-        from stokes_cradle.runners.record.view import blueprint, collision_window, contact_camera
+        from stokes_cradle.runners.record.view import PLOT_GROUPS, blueprint, collision_window, contact_camera
 
         seen, sphere_series = self._expected_series() if expected else (self._seen, self._sphere_series)
         pairs = self._pair_names or sorted({p for p, _ in seen})
         present = {q for _, q in seen}
         plots = []
-        for title, quantities in _PLOT_GROUPS:
+        for title, quantities in PLOT_GROUPS:
             qs = [q for q in quantities if q in present]
             if qs:
                 title = title.replace("(N)", f"({self._force_unit[1]})")

@@ -133,3 +133,20 @@ def result_summary(record: Mapping[str, Any]) -> dict[str, Any]:
     if record.get("reason"):
         out["reason"] = record["reason"]
     return out
+
+
+def rig_record(rig: Any) -> dict | None:
+    """The rig of a run as plain JSON (spheres, strings, pairs, gravity, meta) for the
+    log's ``run/spec``; None without a rig (the theory)."""
+    if rig is None:
+        return None
+    return jsonable({
+        "name": getattr(rig, "name", None),
+        "spheres": [{"name": s.name, "radius": s.radius, "mass": s.mass, "position": s.position,
+                     "velocity": s.velocity} for s in getattr(rig, "spheres", ())],
+        "strings": [{"name": s.name, "sphere": s.sphere, "pivot": s.pivot, "length": s.length}
+                    for s in getattr(rig, "strings", ())],
+        "pairs": [list(p) for p in getattr(rig, "pairs", ())],
+        "gravity": getattr(rig, "gravity", None),
+        "meta": getattr(rig, "meta", None),
+    })

@@ -55,6 +55,17 @@ EYE_RADII = 6.5
 MERIDIAN_POINTS = 33
 
 
+#: time-series views of the blueprint: title -> quantities plotted together
+PLOT_GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("gap, log10(h / 1 µm)", ("gap",)),
+    ("approach speed v_n (m/s)", ("v_n",)),
+    ("axis pressure, sign(p) log10(1 + |p| / 1 Pa)", ("pressure",)),
+    ("forces F_n, F_t, F_c (N)", ("F_n", "F_t", "F_c")),
+    ("beta (rad)", ("beta",)),
+    ("omega, xi (rad/s)", ("omega", "xi")),
+)
+
+
 def collision_window(events: Sequence[tuple], span: Sequence[float]) -> tuple[float, float] | None:
     """(t_lo, t_hi) in s around the collision (module docstring) from the logged events
     (t, pair, kind, detail, ...) and the run's logged time span [t0, t1]; None without a

@@ -38,9 +38,12 @@ OUTCOME_MEANING = {
 }
 
 
-def event_sentence(kind: str, pair: str, detail: str = "") -> str:
+def event_sentence(kind: str, pair: str, detail: str = "", dry: bool = False) -> str:
     """One event in plain words (module docstring); ``detail`` is the run loop's detail
-    text (a rebound's criterion, an outcome word)."""
+    text (a rebound's criterion, an outcome word); ``dry``: a pair with no liquid (Newton's
+    cradle), whose separation ends a dry contact, not a bridge."""
+    if dry and kind == "separated" and pair:
+        return f"pair {pair} parts: the dry contact ends"
     if kind == "rebound":
         why = "glass transition reached" if "glass" in (detail or "") else (
             "hard-sphere collision" if "hard-sphere" in (detail or "") else "rebound criterion met")
@@ -63,6 +66,12 @@ def _since(t: float, t0: float, span: float) -> str:
     if span >= 1e-3:
         return f"{dt * 1e3:.3f} ms"
     return f"{dt * 1e6:.2f} µs"
+
+
+def dry_pairs(events: Sequence[tuple]) -> set[str]:
+    """The pairs that touched dry and never met a film (a ``contact`` event, no ``approach``)."""
+    touched = {e[1] for e in events if e[2] == "contact" and e[1]}
+    return touched - {e[1] for e in events if e[2] == "approach"}
 
 
 def bridge_states(events: Sequence[tuple]) -> dict[str, tuple[str, float]]:
@@ -104,7 +113,12 @@ def story_markdown(events: Sequence[tuple], t_contact: float | None) -> str:
                          + ".")
     elif any(e[2] == "approach" for e in events):
         lines.append("- **No pair rebounded.**")
-    bridges = bridge_states(events)
+    dry = dry_pairs(events)
+    bridges = {p: v for p, v in bridge_states(events).items() if p not in dry}
+    parted = [(e[1], e[0]) for e in events if e[2] == "separated" and e[1] in dry]
+    if dry:
+        lines.append("- **Dry contact (no liquid)**: " + ("; ".join(
+            f"pair {p} parts at {_since(t, t_contact, span)}" for p, t in parted) or "the pairs stay in contact") + ".")
     if bridges:
         ruptured = [p for p, (s, _) in bridges.items() if s == "ruptured"]
         parts = [f"pair {p} {s}" + (f" at {_since(t, t_contact, span)}" if s == "ruptured" else "")
@@ -115,5 +129,5 @@ def story_markdown(events: Sequence[tuple], t_contact: float | None) -> str:
     lines += ["", "| after first contact | event |", "|---|---|"]
     for e in events:
         detail = e[3] if len(e) > 3 else ""
-        lines.append(f"| {_since(e[0], t_contact, span)} | {event_sentence(e[2], e[1], detail)} |")
+        lines.append(f"| {_since(e[0], t_contact, span)} | {event_sentence(e[2], e[1], detail, e[1] in dry)} |")
     return "\n".join(lines) + "\n"

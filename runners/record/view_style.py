@@ -38,6 +38,7 @@ FILM_STATES = {
     "held (agglomerated)": ((204, 121, 167, 170), True),
     "dry contact": ((120, 120, 120, 170), True),
     "ruptured": ((160, 160, 160, 0), False),
+    "apart": ((160, 160, 160, 0), False),
 }
 #: gap plotted as log10(h / GAP_REF_M)
 GAP_REF_M = 1e-6
@@ -117,7 +118,7 @@ def film_state_after(kind: str, detail: str, scene: str, current: str | None) ->
     if kind == "agglomerated":
         return "held (agglomerated)"
     if kind == "separated":
-        return "ruptured"
+        return "apart" if scene == "newtons-cradle" else "ruptured"
     if kind == "contact" and scene == "newtons-cradle":
         return "dry contact"
     return current
@@ -125,12 +126,15 @@ def film_state_after(kind: str, detail: str, scene: str, current: str | None) ->
 
 #: film state -> the short words of its 3-D tag
 FILM_TAGS = {"film intact": "intact", "rebounding": "rebounding", "glass transition reached": "glass transition",
-             "held (agglomerated)": "held", "dry contact": "dry contact", "ruptured": "RUPTURED"}
+             "held (agglomerated)": "held", "dry contact": "in dry contact", "ruptured": "RUPTURED",
+             "apart": "apart"}
 
 
-def film_tag(state: str) -> str:
-    """The short words of a film state in the 3-D view (``RUPTURED`` in capitals)."""
-    return FILM_TAGS.get(state, state)
+def film_tag(pair: str, state: str) -> str:
+    """The words of a pair's film state in the 3-D view: "12 bridge RUPTURED" (in
+    capitals), "12 in dry contact" / "12 apart" for a dry pair."""
+    words = FILM_TAGS.get(state, state)
+    return f"{pair} {words}" if state in ("dry contact", "apart") else f"{pair} bridge {words}"
 
 
 def sphere_label_offsets(frames: np.ndarray, radii: Sequence[float], planar: bool) -> np.ndarray:
