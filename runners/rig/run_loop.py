@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 import time
 
-from stokes_cradle.runners.rig import free_flight, outcomes
+from stokes_cradle.runners.rig import free_flight, outcomes, shared_swing
 from stokes_cradle.runners.rig.budget import check_step_budget
 from stokes_cradle.runners.rig.capillary import bridge_work
 from stokes_cradle.runners.rig.dt_policy import DtPolicy, NumericalSettings, with_string_step_limit
@@ -193,6 +193,8 @@ class RigRun:
         if self.compiled is not None:
             self.coast = None
         self.handed = False  # st is a state the compiled loop handed back: the Python iteration takes it
+        # a sweep's points that differ only in mu share the swing to the first film (shared_swing.py)
+        self.swing = shared_swing.for_run(self)
 
     # ------------------------------------------------------------ failing
     def partial(self, word: str, st_now) -> RunResult:
@@ -223,7 +225,9 @@ class RigRun:
     def step(self) -> bool:
         """One iteration of the loop from the current state; False when the run is over
         (the outcome settled or the time limit reached)."""
-        if self.compiled is not None and not self.handed:
+        if self.swing is not None:
+            self._first_steps()
+        elif self.compiled is not None and not self.handed:
             self._compiled_steps()
         self.handed = False
         if self.coast is not None:
@@ -256,6 +260,14 @@ class RigRun:
         if why == "unstable":
             self.fail(f"engine unstable: {self.compiled.unstable_message}", {"t": self.st.time, "step": self.steps},
                       self.st)
+
+    def _first_steps(self) -> None:
+        """The first iteration's quiet steps with a shared swing: the kept swing taken over,
+        or stepped here and kept for the others (:mod:`.shared_swing`)."""
+        branch, self.swing = self.swing, None
+        if not branch.take(self):
+            self._compiled_steps()
+            branch.keep(self)
 
     def _coast_steps(self) -> None:
         """The free-flight fast path (:func:`.free_flight.coast`) while it is worth trying."""

@@ -49,6 +49,32 @@ class InlineExecutor:
         pass
 
 
+class ThreadExecutor:
+    """Tasks on ``workers`` threads of this process: no start-up, no pickling; as fast as
+    the parts of a run that leave Python (the compiled loop holds the GIL: see
+    docs/sweeps.md for what this buys on the sweeps measured)."""
+
+    name = "threads"
+
+    def __init__(self, workers: int, engines: Iterable[str] = ()):
+        from concurrent.futures import ThreadPoolExecutor
+
+        self.workers = int(workers)
+        self.engines = tuple(engines)
+        warm_up(self.engines)
+        self._pool = ThreadPoolExecutor(self.workers, thread_name_prefix="cradle-sweep")
+
+    def run(self, tasks: list[dict]) -> Iterator[tuple[dict, object]]:
+        from concurrent.futures import as_completed
+
+        futures = {self._pool.submit(run_task, task): task for task in tasks}
+        for fut in as_completed(futures):
+            yield futures[fut], fut.result()
+
+    def close(self) -> None:
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
 class PoolExecutor:
     """A local pool of ``workers`` long-lived processes."""
 
@@ -166,15 +192,26 @@ class DaskExecutor:
             self.cluster.close()
 
 
-def make_executor(*, workers: int | None, dask: str | None, engines: Iterable[str], n_tasks: int):
-    """The executor a sweep asks for: Dask if ``dask`` is given; else a pool of
-    ``workers`` (default: the cores this process may use), or in-process when one worker
-    or one task would do."""
+#: the ``--executor`` choices on one machine (Dask: ``--dask``)
+EXECUTORS = ("inline", "pool", "threads")
+
+
+def make_executor(*, workers: int | None, dask: str | None, engines: Iterable[str], n_tasks: int,
+                  kind: str | None = None):
+    """The executor a sweep asks for: Dask if ``dask`` is given; else ``kind`` ('inline',
+    'pool', 'threads'), by default a pool of ``workers`` (default: the cores this process
+    may use), or in-process when one worker or one task would do."""
     if workers is not None and int(workers) < 1:
         raise UsageError(f"option --workers={workers} is not allowed: a whole number >= 1")
+    if kind is not None and kind not in EXECUTORS:
+        raise UsageError(f"option --executor={kind} is not allowed: one of {', '.join(EXECUTORS)}")
     n = default_workers() if workers is None else int(workers)
     if dask:
+        if kind is not None:
+            raise UsageError(f"option --executor={kind} is not allowed with --dask (Dask runs the tasks)")
         return DaskExecutor(dask, n, engines)
-    if n == 1 or n_tasks <= 1:
+    if kind == "inline" or (kind is None and (n == 1 or n_tasks <= 1)):
         return InlineExecutor(engines)
-    return PoolExecutor(min(n, n_tasks), engines)
+    if kind == "threads":
+        return ThreadExecutor(min(n, max(n_tasks, 1)), engines)
+    return PoolExecutor(min(n, max(n_tasks, 1)), engines)

@@ -20,7 +20,7 @@ from pathlib import Path
 from stokes_cradle.runners.sweep.grid import Grid
 from stokes_cradle.runners.sweep.journal import Journal
 from stokes_cradle.runners.sweep.table import package_version, read_table, table_format, to_frame, write_table
-from stokes_cradle.runners.sweep.tasks import BATCH_RETRIED
+from stokes_cradle.runners.sweep.tasks import BATCH_RETRIED, SWINGS
 from stokes_cradle.scenes.params import UsageError
 
 #: points per theory task: large enough that the vectorised path pays, small enough that
@@ -44,6 +44,9 @@ class SweepReport:
     lost_reasons: list[str] = field(default_factory=list)
     #: (points, why) of every theory batch that failed and was computed point by point
     batch_retries: list[tuple[int, str]] = field(default_factory=list)
+    #: rig runs that took a shared swing, and that stepped their own (verified points: every level)
+    swings_shared: int = 0
+    swings_stepped: int = 0
 
     def lines(self) -> list[str]:
         where = f" -> {self.out}" if self.out else ""
@@ -53,6 +56,10 @@ class SweepReport:
         if bad:
             out.append("sweep: points that gave no result (recorded with their reason in 'error'): "
                        + ", ".join(f"{v} {k}" for k, v in sorted(bad.items())))
+        if self.swings_shared:
+            out.append(f"sweep: {self.swings_shared} of {self.swings_shared + self.swings_stepped} rig runs took the "
+                       "swing to the first film from a point that differs only in mu (the same steps; "
+                       "--no-share-swing steps each)")
         if self.batch_retries:
             n = sum(k for k, _ in self.batch_retries)
             out.append(f"sweep: the theory's vectorised batch failed for {n} points ({self.batch_retries[0][1]}); "
@@ -108,10 +115,26 @@ def _chunks(seq: list, size: int) -> list[list]:
     return [seq[i:i + size] for i in range(0, len(seq), size)]
 
 
+def _swing_groups(todo: list, share: bool) -> list[list]:
+    """A rig engine's points, one task each, or with ``share`` one task per group of points
+    that differ only in parameters the swing does not read (they share it:
+    :mod:`stokes_cradle.runners.rig.shared_swing`), in grid order."""
+    if not share:
+        return [[p] for p in todo]
+    from stokes_cradle.runners.rig.shared_swing import SWING_FREE
+
+    groups: dict = {}
+    for i, values in todo:
+        key = tuple((k, repr(v)) for k, v in values.items() if k not in SWING_FREE)
+        groups.setdefault(key, []).append((i, values))
+    return list(groups.values())
+
+
 def plan_tasks(grid: Grid, done: set[tuple[int, str]], *, settings, run_options: dict, workers: int,
-               log_dir: Path | None = None) -> list[dict]:
+               log_dir: Path | None = None, share_swing: bool = True) -> list[dict]:
     """Tasks for the rows not in ``done``: theory first (fast), then each rig engine;
-    with ``log_dir`` every task carries one point and logs it there."""
+    with ``log_dir`` every task carries one point and logs it there.  A rig engine's task
+    carries one point, or with ``share_swing`` the points that share a swing."""
     context = {"scene": grid.scene, "sweep_id": grid.sweep_id, "axes": ",".join(grid.names), "version": package_version()}
     points = list(grid.points())
     tasks = []
@@ -121,14 +144,15 @@ def plan_tasks(grid: Grid, done: set[tuple[int, str]], *, settings, run_options:
             continue
         if engine == "theory" and log_dir is None:
             per = max(1, min(THEORY_CHUNK[grid.scene], math.ceil(len(todo) / (4 * max(workers, 1)))))
+            chunks = _chunks(todo, per)
         else:
-            per = 1
-        for chunk in _chunks(todo, per):
+            chunks = _swing_groups(todo, share_swing and log_dir is None)
+        for chunk in chunks:
             tasks.append({"scene": grid.scene, "preset": grid.preset, "fixed": dict(grid.fixed), "base": dict(grid.base), "body": grid.body,
                           "engine": engine,
                           "points": chunk, "settings": settings if engine != "theory" else None,
                           "run_options": run_options if engine != "theory" else {}, "context": context,
-                          "log_dir": str(log_dir) if log_dir is not None else None})
+                          "log_dir": str(log_dir) if log_dir is not None else None, "share_swing": share_swing})
     return tasks
 
 
@@ -143,12 +167,16 @@ def _progress(total: int, grid: Grid, enabled: bool | None):
 
 def run_sweep(grid: Grid, out: Path | None = None, *, workers: int | None = None, dask: str | None = None,
               force: bool = False, settings=None, run_options: dict | None = None, progress: bool | None = None,
-              log_dir: Path | None = None):
+              log_dir: Path | None = None, share_swing: bool = True, executor: str | None = None):
     """Compute every row of ``grid`` that ``out`` (and its journal) does not hold yet;
     returns (DataFrame of all the sweep's rows, :class:`SweepReport`).  ``log_dir``: one
-    Rerun recording per computed row there (:mod:`stokes_cradle.runners.sweep.tasks`)."""
+    Rerun recording per computed row there (:mod:`stokes_cradle.runners.sweep.tasks`).
+    ``share_swing``: a rig engine's points that differ only in mu share their swing
+    (:mod:`stokes_cradle.runners.rig.shared_swing`; the same rows); ``executor``: 'inline',
+    'pool', 'threads' or None (:func:`stokes_cradle.runners.sweep.executors.make_executor`)."""
     from stokes_cradle.runners.sweep.executors import default_workers, make_executor
 
+    kind = executor
     t0 = time.perf_counter()
     run_options = dict(run_options or {})
     before: list[dict] = []
@@ -164,13 +192,14 @@ def run_sweep(grid: Grid, out: Path | None = None, *, workers: int | None = None
     n_workers = default_workers() if workers is None else int(workers)
     if log_dir is not None:
         log_dir = check_log_dir(Path(log_dir))
-    tasks = plan_tasks(grid, done, settings=settings, run_options=run_options, workers=n_workers, log_dir=log_dir)
+    tasks = plan_tasks(grid, done, settings=settings, run_options=run_options, workers=n_workers, log_dir=log_dir,
+                       share_swing=share_swing)
     report = SweepReport(out, grid.n_rows, rows_before=len(done))
     new: list[dict] = []
     executor = None
     try:
         if tasks:
-            executor = make_executor(workers=workers, dask=dask, engines=grid.engines, n_tasks=len(tasks))
+            executor = make_executor(workers=workers, dask=dask, engines=grid.engines, n_tasks=len(tasks), kind=kind)
             report.executor = executor.name + (f" ({executor.workers} workers)" if hasattr(executor, "workers") else "")
             bar = _progress(sum(len(t["points"]) for t in tasks), grid, progress)
             try:
@@ -184,6 +213,10 @@ def run_sweep(grid: Grid, out: Path | None = None, *, workers: int | None = None
                         retried = row.pop(BATCH_RETRIED, None)
                         if retried is not None:
                             report.batch_retries.append(tuple(retried))
+                        shared = row.pop(SWINGS, None)
+                        if shared is not None:
+                            report.swings_shared += shared[0]
+                            report.swings_stepped += shared[1]
                     if journal is not None:
                         journal.append(rows)
                     new.extend(rows)

@@ -26,6 +26,10 @@ from stokes_cradle.runners.sweep.table import base_row, failed_row, result_row
 from stokes_cradle.scenes.params import ParameterError
 
 _WARM: set[str] = set()
+#: the key of a task's first row that says how many of its rig runs took a shared swing and
+#: how many stepped their own (:mod:`stokes_cradle.runners.rig.shared_swing`): (shared,
+#: stepped); never written to the table
+SWINGS = "swings_shared"
 #: the key of a row that says its task's vectorised theory batch failed and its points were
 #: computed one at a time: (points, the batch's error); never written to the table
 BATCH_RETRIED = "batch_retried"
@@ -98,7 +102,22 @@ def _base(task: dict, point: int, inputs: dict) -> dict:
 
 
 def _engine_rows(task: dict) -> list[dict]:
+    """The rows of a rig engine's task; its points share their swings
+    (:mod:`stokes_cradle.runners.rig.shared_swing`) unless the task says ``share_swing``
+    False."""
     warm_up((task["engine"],))
+    from stokes_cradle.runners.rig.shared_swing import sharing
+
+    if not task.get("share_swing", True):
+        return _point_rows(task)
+    with sharing() as cache:
+        rows = _point_rows(task)
+    if rows and (cache.shared or cache.stepped):
+        rows[0][SWINGS] = (cache.shared, cache.stepped)
+    return rows
+
+
+def _point_rows(task: dict) -> list[dict]:
     from stokes_cradle.runners.errors import RunUnstable
 
     rows = []

@@ -1,0 +1,333 @@
+"""Sweep points that share a swing: the release swing computed once, branched at the
+first film contact (issue 22 item 2; docs/sweeps.md, "shared swings").
+
+A Stokes's cradle run released at ``v_imp`` spends ~500 of its 550-2000 steps swinging
+the striker in towards the films: free flight, no pair engaged, no force of ours, a step
+chosen from the gaps alone.  Nothing in that swing reads the liquid's viscosity ``mu``, so
+the points of a sweep that differ only in ``mu`` take the same steps to the same state at
+the first iteration the compiled loop hands back to Python (the first film to be touched).
+With sharing on (:func:`sharing`, what a sweep task sets around its points) the first run
+of such a group is stepped in full and its state at that hand-back is kept; every other
+run of the group is built as usual (its own pair models, viscosity, budget checks) and
+then takes the kept state instead of stepping the swing.
+
+What is taken over is decided field by field, not by a list of names: the run's plain
+state (numbers, flags, tuples, lists, the body state), that of its pair physics, pair
+runtimes, dt policy, event guards, compiled loop (its ctypes ``Run`` struct leaf by leaf)
+and engine (MuJoCo's integration state, ``mj_getState``, and the model's timestep).  A
+field the swing changed takes the kept value, but only if this run started with the same
+value the first run started with; if any changed field started different here (it would
+depend on the branch's parameters), or the first run's swing replaced an object the rule
+does not look into, nothing is taken over and the run steps its own swing.  So a branch is
+the independent run's state bit for bit when the swing's steps are the same (tests compare
+whole sweeps both ways); what the rule cannot see is a swing whose steps themselves depend
+on ``mu`` - the assumption above, which the tests check.
+
+Only MuJoCo runs on the compiled loop, unlogged, share (PyBullet's state lives in its
+server; a logged run draws its swing).
+"""
+from __future__ import annotations
+
+import contextlib
+import contextvars
+import ctypes as C
+import enum
+import math
+from dataclasses import fields
+
+from stokes_cradle.runners.engines.stepper import BodyState
+
+#: parameters that the swing before the first film contact does not read
+SWING_FREE = ("mu",)
+_ACTIVE: contextvars.ContextVar = contextvars.ContextVar("cradle_shared_swing", default=None)
+
+
+class SwingCache:
+    """The kept swings of one group of runs, by key (the spec's values but
+    :data:`SWING_FREE`, the engine, the numerical settings); ``shared`` / ``stepped``: runs
+    that took a kept swing / stepped their own."""
+
+    def __init__(self):
+        self.swings: dict = {}
+        self.shared = 0
+        self.stepped = 0
+
+
+@contextlib.contextmanager
+def sharing(cache: SwingCache | None = None):
+    """Runs started inside share their swings through ``cache`` (a new one by default)."""
+    cache = SwingCache() if cache is None else cache
+    token = _ACTIVE.set(cache)
+    try:
+        yield cache
+    finally:
+        _ACTIVE.reset(token)
+
+
+def swing_key(spec, engine: str, settings) -> tuple:
+    """What two runs must share to share their swing (module docstring).  The step limit
+    is not part of it (a verified run's later levels get what its budget has left): a
+    branch only needs more steps left than the swing took (:func:`_fits`)."""
+    values = tuple(sorted((k, repr(v)) for k, v in spec.values.items() if k not in SWING_FREE))
+    numerics = tuple(sorted((k, repr(v)) for k, v in vars(settings).items() if k != "max_steps"))
+    return (spec.scene, spec.preset, engine, numerics, values)
+
+
+def for_run(rig_run) -> "Branch | None":
+    """The share of this run (a :class:`RigRun` just built), or None: no sharing active, or
+    a run that does not share (module docstring)."""
+    cache = _ACTIVE.get()
+    if cache is None or rig_run.compiled is None or rig_run.logging or rig_run.info.backend != "mujoco":
+        return None
+    if getattr(rig_run.stepper, "user_model", False):
+        return None
+    return Branch(cache, swing_key(rig_run.spec, rig_run.engine, rig_run.settings))
+
+
+# ---------------------------------------------------------------- plain values
+def _plain(v) -> bool:
+    if v is None or isinstance(v, (bool, int, float, str, enum.Enum)):
+        return True
+    if isinstance(v, (tuple, list)):
+        return all(_plain(x) for x in v)
+    if isinstance(v, dict):
+        return all(isinstance(k, (str, int, tuple)) and _plain(x) for k, x in v.items())
+    if isinstance(v, BodyState):
+        return _plain(v.positions) and _plain(v.velocities) and _plain(v.angular_velocities) and _plain(v.time)
+    return False
+
+
+def _same(a, b) -> bool:
+    """``a`` is ``b`` bit for bit: the same types, floats by their bits (so -0.0 and 0.0
+    differ and a NaN equals a NaN), containers element by element."""
+    ta = type(a)
+    if ta is not type(b):
+        return False
+    if ta is float:
+        return (a == b and (a != 0.0 or math.copysign(1.0, a) == math.copysign(1.0, b))) or (a != a and b != b)
+    if ta is tuple or ta is list:
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    if ta is dict:
+        return a.keys() == b.keys() and all(_same(x, b[k]) for k, x in a.items())
+    if ta is BodyState:
+        return (_same(a.time, b.time) and _same(a.positions, b.positions) and _same(a.velocities, b.velocities)
+                and _same(a.angular_velocities, b.angular_velocities))
+    return a == b
+
+
+def _mutable(v) -> bool:
+    return isinstance(v, (list, dict, BodyState)) or (isinstance(v, tuple) and any(_mutable(x) for x in v))
+
+
+def _copy(v):
+    """A copy of a plain value that shares nothing mutable with it (the immutable parts
+    shared: cheaper than ``copy.deepcopy``)."""
+    t = type(v)
+    if t is list:
+        return [_copy(x) for x in v]
+    if t is tuple:
+        return tuple(_copy(x) for x in v) if _mutable(v) else v
+    if t is dict:
+        return {k: _copy(x) for k, x in v.items()}
+    if t is BodyState:
+        return BodyState(v.time, _copy(v.positions), _copy(v.velocities), _copy(v.angular_velocities))
+    return v
+
+
+def _attrs(obj) -> dict:
+    if isinstance(obj, dict):
+        return obj
+    d = getattr(obj, "__dict__", None)
+    return d if d is not None else {s: getattr(obj, s) for s in getattr(type(obj), "__slots__", ())}
+
+
+def _leaves(struct_type, base: int = 0) -> list[tuple[int, int]]:
+    """(offset, size) of every scalar of a ctypes struct, nested structs and arrays unrolled."""
+    out = []
+    for name, typ, *_ in struct_type._fields_:
+        off = base + getattr(struct_type, name).offset
+        out += _unroll(typ, off)
+    return out
+
+
+def _unroll(typ, off: int) -> list[tuple[int, int]]:
+    if isinstance(typ, type) and issubclass(typ, C.Structure):
+        return _leaves(typ, off)
+    if isinstance(typ, type) and issubclass(typ, C.Array):
+        step = C.sizeof(typ._type_)
+        out = []
+        for i in range(typ._length_):
+            out += _unroll(typ._type_, off + i * step)
+        return out
+    return [(off, C.sizeof(typ))]
+
+
+_LEAVES: dict = {}
+
+
+def _changed_leaves(struct, before: bytes, after: bytes) -> list[tuple[int, int, bytes, bytes]]:
+    """(offset, size, bytes before, bytes after) of every scalar of ``struct`` that differs."""
+    import numpy as np
+
+    t = type(struct)
+    if t not in _LEAVES:
+        leaves = _leaves(t)
+        owner = np.full(C.sizeof(t), -1, dtype=np.int64)  # the leaf each byte belongs to (padding: none)
+        for k, (o, n) in enumerate(leaves):
+            owner[o:o + n] = k
+        _LEAVES[t] = (leaves, owner)
+    leaves, owner = _LEAVES[t]
+    diff = np.frombuffer(before, dtype=np.uint8) != np.frombuffer(after, dtype=np.uint8)
+    out = []
+    for k in np.unique(owner[diff]):
+        if k < 0:
+            continue
+        o, n = leaves[k]
+        out.append((o, n, before[o:o + n], after[o:o + n]))
+    return out
+
+
+# ---------------------------------------------------------------- a run's state
+def _containers(rig_run) -> list:
+    """The objects whose plain attributes make up a run's state between iterations."""
+    phys, comp = rig_run.phys, rig_run.compiled
+    out = [rig_run, phys, *phys.rt, rig_run.policy, comp, rig_run.stepper, comp.record]
+    if rig_run.ev is not None:
+        out.append(rig_run.ev)
+    return out
+
+
+def _mj_state(stepper):
+    """MuJoCo's integration state of the run's data (time, qpos, qvel, act, warm start,
+    applied forces, ...) as an array."""
+    import mujoco
+    import numpy as np
+
+    what = mujoco.mjtState.mjSTATE_INTEGRATION
+    out = np.empty(mujoco.mj_stateSize(stepper.model, what))
+    mujoco.mj_getState(stepper.model, stepper.data, out, what)
+    return out
+
+
+class _Snapshot:
+    """One run's state: per container its attributes (plain values canonical, with the
+    value; other objects, and the containers themselves, by identity), the compiled
+    loop's struct bytes, MuJoCo's state and the model's timestep."""
+
+    def __init__(self, rig_run, conts):
+        inside = {id(c) for c in conts}
+        self.attrs = []
+        for obj in conts:
+            snap = {}
+            for k, v in _attrs(obj).items():
+                plain = id(v) not in inside and _plain(v)
+                snap[k] = (True, _copy(v)) if plain else (False, id(v))
+            self.attrs.append(snap)
+        run = rig_run.compiled.run
+        self.struct = C.string_at(C.addressof(run), C.sizeof(run))
+        self.mj = _mj_state(rig_run.stepper)
+        self.timestep = float(rig_run.stepper.model.opt.timestep)
+
+
+class _Kept:
+    """A kept swing: what changed over it, from what (at the start) to what (at its end)."""
+
+    def __init__(self, before: _Snapshot, after: _Snapshot, rig_run):
+        self.attrs = []
+        self.usable = True
+        for b, a in zip(before.attrs, after.attrs):
+            changed = {}
+            for k, (plain, v1) in a.items():
+                old = b.get(k)
+                if old is not None and old[0] == plain and (_same(old[1], v1) if plain else old[1] == v1):
+                    continue  # unchanged
+                if not plain or old is None or not old[0]:
+                    self.usable = False  # an object replaced, or a new attribute: not looked into
+                    continue
+                changed[k] = (old[1], v1, _mutable(v1))
+            self.attrs.append(changed)
+        self.struct = _changed_leaves(rig_run.compiled.run, before.struct, after.struct)
+        diff = before.mj.view("u8") != after.mj.view("u8")
+        self.mj = [(int(i), before.mj[i:i + 1].tobytes(), float(after.mj[i])) for i in diff.nonzero()[0]]
+        self.timestep = (before.timestep, after.timestep)
+        self.steps = rig_run.steps
+
+
+class Branch:
+    """One run's share (module docstring): :meth:`take` the kept swing if there is one that
+    fits, else the run steps its own and :meth:`keep` it for the others."""
+
+    def __init__(self, cache: SwingCache, key):
+        self.cache, self.key = cache, key
+        self.before = None
+
+    def take(self, rig_run) -> bool:
+        """Put this freshly built run at the kept swing's end; False (nothing changed) if
+        there is none, or it does not fit (module docstring)."""
+        kept = self.cache.swings.get(self.key)
+        conts = _containers(rig_run)
+        if kept is None:
+            self.before = _Snapshot(rig_run, conts)
+            return False
+        if not kept.usable:
+            return False
+        mj = _fits(kept, rig_run, conts)
+        if mj is None:
+            return False
+        _apply(kept, rig_run, conts, mj)
+        self.cache.shared += 1
+        return True
+
+    def keep(self, rig_run) -> None:
+        """After this run stepped its swing: keep it for the others of its group."""
+        self.cache.stepped += 1
+        if self.before is None or self.key in self.cache.swings:
+            return
+        after = _Snapshot(rig_run, _containers(rig_run))
+        self.cache.swings[self.key] = _Kept(self.before, after, rig_run)
+
+
+def _fits(kept: _Kept, rig_run, conts):
+    """MuJoCo's state of ``rig_run`` if every field the swing changed starts here as it did
+    in the kept run, else None."""
+    if len(conts) != len(kept.attrs) or kept.steps >= rig_run.max_steps:
+        return None
+    for obj, changed in zip(conts, kept.attrs):
+        now = _attrs(obj)
+        for k, (v0, _v1, _m) in changed.items():
+            if k not in now or not _same(now[k], v0):
+                return None
+    run = rig_run.compiled.run
+    raw = C.string_at(C.addressof(run), C.sizeof(run))
+    for o, n, b0, _a in kept.struct:
+        if raw[o:o + n] != b0:
+            return None
+    mj = _mj_state(rig_run.stepper)
+    for i, b0, _a in kept.mj:
+        if mj[i:i + 1].tobytes() != b0:
+            return None
+    if float(rig_run.stepper.model.opt.timestep) != kept.timestep[0]:
+        return None
+    return mj
+
+
+def _apply(kept: _Kept, rig_run, conts, mj) -> None:
+    """Write the kept swing's end into ``rig_run`` (after :func:`_fits`)."""
+    import mujoco
+
+    for obj, changed in zip(conts, kept.attrs):
+        for k, (_v0, v1, mutable) in changed.items():
+            value = _copy(v1) if mutable else v1  # lists are changed in place later: each branch its own
+            if isinstance(obj, dict):
+                obj[k] = value
+            else:
+                setattr(obj, k, value)
+    run = rig_run.compiled.run
+    base = C.addressof(run)
+    for o, n, _b, a in kept.struct:
+        C.memmove(base + o, a, n)
+    for i, _b, a in kept.mj:
+        mj[i] = a
+    st = rig_run.stepper
+    mujoco.mj_setState(st.model, st.data, mj, mujoco.mjtState.mjSTATE_INTEGRATION)
+    st.model.opt.timestep = kept.timestep[1]
