@@ -288,7 +288,8 @@ def sweep_plan(scene: str, vary, engine="theory", preset: str | None = None, *, 
 def sweep(scene: str, vary, engine="theory", preset: str | None = None, *, out=None, workers: int | None = None,
           dask: str | None = None, force: bool = False, verify: bool = True, tol=None, budget=None,
           dt_policy: str | None = None, dt: float | None = None, numerics: Mapping[str, Any] | None = None,
-          progress: bool | None = None, kernel: str | None = None, log_dir=None, **values: Any):
+          progress: bool | None = None, kernel: str | None = None, log_dir=None, executor: str | None = None,
+          share_swing: bool = True, **values: Any):
     """Run ``scene`` over the cartesian product of the ``vary`` axes on each ``engine``
     and return a pandas DataFrame, one row per point and engine (columns:
     :mod:`stokes_cradle.runners.sweep.table`); what ``cradle sweep`` does.
@@ -299,7 +300,10 @@ def sweep(scene: str, vary, engine="theory", preset: str | None = None, *, out=N
     ``.parquet`` or ``.csv`` path: rows are journaled as they finish, a rerun computes only
     the missing ones, and a different sweep's file is never overwritten unless ``force``.
     ``workers``: local worker processes (default: the cores); ``dask``: a scheduler address
-    or ``'local'`` (a LocalCluster on 127.0.0.1).  ``verify``/``tol``/``budget``: the rig
+    or ``'local'`` (a LocalCluster on 127.0.0.1); ``executor``: 'inline', 'pool' or
+    'threads' (``--executor``; default: the pool, in-process for one worker or one task);
+    ``share_swing`` (default True; ``--no-share-swing``): rig points that differ only in
+    ``mu`` take the release swing from the first of them (the same rows, docs/sweeps.md).  ``verify``/``tol``/``budget``: the rig
     runs' accuracy check, as :func:`run` (``tol='v=0.01,e=0.005'``, ``budget='levels=6'``);
     ``log_dir``: a folder that receives one Rerun recording per row
     (``<point>-<engine>.rrd``, recording properties = the point's inputs and outcome; the
@@ -318,7 +322,8 @@ def sweep(scene: str, vary, engine="theory", preset: str | None = None, *, out=N
                                              dt_policy=dt_policy, dt=dt, numerics=numerics, kernel=kernel, **values)
     df, report = run_sweep(grid, Path(out) if out is not None else None, workers=workers, dask=dask, force=force,
                            settings=settings, run_options=run_options, progress=progress,
-                           log_dir=Path(log_dir) if log_dir is not None else None)
+                           log_dir=Path(log_dir) if log_dir is not None else None, share_swing=share_swing,
+                           executor=executor)
     df.attrs["report"] = report.lines()
     return df
 

@@ -20,6 +20,11 @@ from pathlib import Path
 from stokes_cradle.scenes.params import UsageError
 
 
+#: ``--executor``'s choices: executors.EXECUTORS (not imported here: the parser is built at
+#: every start-up, the executors import multiprocessing)
+SWEEP_EXECUTORS = ("inline", "pool", "threads")
+
+
 def _pairs(items, option: str) -> dict[str, str]:
     out = {}
     for item in items or []:
@@ -46,7 +51,8 @@ def _emit(record: dict) -> None:
 def _sweep_inputs(args) -> dict:
     return {"scene": args.scene, "vary": list(args.vary or []), "engine": args.engine, "preset": args.preset,
             "set": _pairs(args.set, "--set"), "out": args.out, "log": args.log, "tol": args.tol,
-            "budget": args.budget, "verify": not args.no_verify, "workers": args.workers, "dask": args.dask}
+            "budget": args.budget, "verify": not args.no_verify, "workers": args.workers, "dask": args.dask,
+            "executor": args.executor, "share_swing": not args.no_share_swing}
 
 
 def cmd_sweep(args) -> int:
@@ -70,7 +76,8 @@ def cmd_sweep(args) -> int:
         _say(args, f"sweep {grid.describe()}")
     try:
         df, report = run_sweep(grid, out, workers=args.workers, dask=args.dask, force=args.force, settings=settings,
-                               run_options=run_options, progress=not args.quiet, log_dir=log_dir)
+                               run_options=run_options, progress=not args.quiet, log_dir=log_dir,
+                               share_swing=not args.no_share_swing, executor=args.executor)
     except KeyboardInterrupt:
         print(f"cradle: sweep interrupted; every finished row is kept in {journal_path(out)}: "
               "run the same command again to compute the rest", file=sys.stderr)
@@ -186,6 +193,11 @@ def add_parsers(sub, engines) -> None:
     p.add_argument("--workers", type=int, help="worker processes (default: the cores available)")
     p.add_argument("--dask", metavar="ADDRESS|local", help="run on a Dask cluster: a scheduler address "
                    "(tcp://host:8786), or 'local' for a LocalCluster on 127.0.0.1 (the dask extra: pip install distributed)")
+    p.add_argument("--executor", choices=SWEEP_EXECUTORS, help="where the points run on this machine: inline (this "
+                   "process), pool (--workers processes) or threads (--workers threads of this process); default: "
+                   "pool, inline for one worker or one task (docs/sweeps.md)")
+    p.add_argument("--no-share-swing", action="store_true", help="rig engines: step every point's release swing "
+                   "(default: points that differ only in mu take it from the first of them; the same rows)")
     p.add_argument("--force", action="store_true", help="overwrite a different sweep's FILE and journal")
     p.add_argument("--no-verify", action="store_true", help="rig engines: skip the accuracy check of each run")
     p.add_argument("--tol", metavar="TOL", help="rig engines: what each run must meet, as `cradle run --tol`: a number "

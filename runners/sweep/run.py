@@ -115,10 +115,18 @@ def _chunks(seq: list, size: int) -> list[list]:
     return [seq[i:i + size] for i in range(0, len(seq), size)]
 
 
-def _swing_groups(todo: list, share: bool) -> list[list]:
+#: most points in one rig task sharing a swing (the bar moves, the workers get several tasks)
+SWING_CHUNK = 64
+#: a group is cut in pieces no smaller than this
+SWING_PIECE = 8
+
+
+def _swing_groups(todo: list, share: bool, workers: int) -> list[list]:
     """A rig engine's points, one task each, or with ``share`` one task per group of points
     that differ only in parameters the swing does not read (they share it:
-    :mod:`stokes_cradle.runners.rig.shared_swing`), in grid order."""
+    :mod:`stokes_cradle.runners.rig.shared_swing`), in grid order; a group larger than
+    every worker's share of four tasks (at least :data:`SWING_PIECE`, at most
+    :data:`SWING_CHUNK`) is cut in pieces, each stepping the swing once."""
     if not share:
         return [[p] for p in todo]
     from stokes_cradle.runners.rig.shared_swing import SWING_FREE
@@ -127,7 +135,8 @@ def _swing_groups(todo: list, share: bool) -> list[list]:
     for i, values in todo:
         key = tuple((k, repr(v)) for k, v in values.items() if k not in SWING_FREE)
         groups.setdefault(key, []).append((i, values))
-    return list(groups.values())
+    size = min(SWING_CHUNK, max(SWING_PIECE, math.ceil(len(todo) / (4 * max(workers, 1)))))
+    return [piece for group in groups.values() for piece in _chunks(group, size)]
 
 
 def plan_tasks(grid: Grid, done: set[tuple[int, str]], *, settings, run_options: dict, workers: int,
@@ -146,7 +155,7 @@ def plan_tasks(grid: Grid, done: set[tuple[int, str]], *, settings, run_options:
             per = max(1, min(THEORY_CHUNK[grid.scene], math.ceil(len(todo) / (4 * max(workers, 1)))))
             chunks = _chunks(todo, per)
         else:
-            chunks = _swing_groups(todo, share_swing and log_dir is None)
+            chunks = _swing_groups(todo, share_swing and log_dir is None, workers)
         for chunk in chunks:
             tasks.append({"scene": grid.scene, "preset": grid.preset, "fixed": dict(grid.fixed), "base": dict(grid.base), "body": grid.body,
                           "engine": engine,
@@ -174,8 +183,12 @@ def run_sweep(grid: Grid, out: Path | None = None, *, workers: int | None = None
     ``share_swing``: a rig engine's points that differ only in mu share their swing
     (:mod:`stokes_cradle.runners.rig.shared_swing`; the same rows); ``executor``: 'inline',
     'pool', 'threads' or None (:func:`stokes_cradle.runners.sweep.executors.make_executor`)."""
-    from stokes_cradle.runners.sweep.executors import default_workers, make_executor
+    from stokes_cradle.runners.sweep.executors import EXECUTORS, default_workers, make_executor
 
+    if executor is not None and executor not in EXECUTORS:
+        raise UsageError(f"option --executor={executor} is not allowed: one of {', '.join(EXECUTORS)}")
+    if executor is not None and dask:
+        raise UsageError(f"option --executor={executor} is not allowed with --dask (the Dask cluster runs the points)")
     kind = executor
     t0 = time.perf_counter()
     run_options = dict(run_options or {})

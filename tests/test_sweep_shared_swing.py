@@ -1,0 +1,93 @@
+"""Sweeps whose points share the release swing (runners/rig/shared_swing.py) and the
+threaded executor: the rows are those of the independent per-point runs, bit for bit
+(the shared swing is the same steps from the same state, so nothing may differ but the
+wall times), verified and not, in-process, on threads, on a Dask LocalCluster; a kept
+swing that does not fit a run (its start differs) is not taken."""
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+import stokes_cradle as sc
+from stokes_cradle.runners.sweep.table import comparable
+
+# two releases x three viscosities of the Stokes's cradle (Donahue 2011, ch. 3 rig):
+# film contact at ~0.5 s after ~500 swing steps, then the films; 4 of the 6 runs share
+AXES = {"v_imp": [0.6, 1.8], "mu": [5.0, 12.0, 30.0]}
+KW = dict(engine="mujoco", preset="hmu_cs_tk", progress=False)
+
+
+def _same_rows(a, b):
+    import pandas.testing as pdt
+
+    a, b = comparable(a), comparable(b)
+    assert list(a.columns) == list(b.columns)
+    pdt.assert_frame_equal(a.reset_index(drop=True), b.reset_index(drop=True), check_dtype=False, check_exact=True)
+
+
+@pytest.mark.parametrize("verify", [False, True])
+def test_shared_swings_give_the_per_point_rows_bit_for_bit(verify):
+    shared = sc.sweep("stokes-cradle", AXES, workers=1, verify=verify, **KW)
+    alone = sc.sweep("stokes-cradle", AXES, workers=1, verify=verify, share_swing=False, **KW)
+    _same_rows(shared, alone)
+    assert (shared["status"] == "ok").all()
+    # every level of a verified run shares its own swing: each of the 2 groups steps it once per level
+    runs = shared["acc.cost.runs"].astype(int) if verify else shared["status"].map(lambda _: 1)
+    said = [line for line in shared.attrs["report"] if "took the swing" in line]
+    assert said, shared.attrs["report"]
+    n_shared, n_runs = (int(w) for w in said[0].split()[1:4:2])
+    assert n_runs == runs.sum() and n_shared == n_runs - 2 * runs.max(), said
+    assert not any("took the swing" in line for line in alone.attrs["report"])
+
+
+def test_threads_and_dask_give_the_in_process_rows():
+    inline = sc.sweep("stokes-cradle", AXES, workers=1, verify=False, **KW)
+    threads = sc.sweep("stokes-cradle", AXES, workers=2, verify=False, executor="threads", **KW)
+    assert "threads (2 workers)" in threads.attrs["report"][0]
+    _same_rows(inline, threads)
+    pytest.importorskip("distributed")
+    dask = sc.sweep("stokes-cradle", AXES, workers=2, verify=False, dask="local", **KW)
+    _same_rows(inline, dask)
+
+
+def test_a_kept_swing_that_does_not_fit_is_not_taken():
+    """A kept swing offered (under the same key, on purpose) to a run released at another
+    speed: its start differs in the fields the swing changes, so it steps its own swing
+    and gives its independent result."""
+    from stokes_cradle.runners.rig import shared_swing
+    from stokes_cradle.runners.rig.run_loop import RigRun, run
+    from stokes_cradle.scenes.catalog import resolve
+
+    slow, fast = (resolve("stokes-cradle", "hmu_cs_tk", {"v_imp": v, "mu": 10.0}) for v in (1.0, 1.6))
+    alone = run(fast, "mujoco")
+    with shared_swing.sharing() as cache:
+        first = RigRun(slow, "mujoco")
+        while first.step():
+            pass
+        first.finish()
+        (kept,) = cache.swings.values()
+        cache.swings.clear()
+        second = RigRun(fast, "mujoco")
+        cache.swings[second.swing.key] = kept  # the slow release's swing under the fast run's key
+        while second.step():
+            pass
+        result = second.finish()
+    assert (cache.shared, cache.stepped) == (0, 2)
+    assert (result.steps, result.velocities, result.outcome) == (alone.steps, alone.velocities, alone.outcome)
+
+
+def test_executor_option_errors_are_one_line():
+    with pytest.raises(sc.UsageError, match="option --executor=bogus is not allowed: one of inline, pool, threads"):
+        sc.sweep("stokes-cradle", AXES, workers=1, executor="bogus", **KW)
+    proc = subprocess.run([sys.executable, "-m", "stokes_cradle.runners.cli", "sweep", "stokes-cradle", "--vary",
+                           "v_imp=1", "--out", "x.csv", "--executor", "bogus"], capture_output=True, text=True)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr and "--executor" in proc.stderr
+
+
+def test_cli_executor_choices_are_the_executors():
+    from stokes_cradle.runners.sweep.cli_commands import SWEEP_EXECUTORS
+    from stokes_cradle.runners.sweep.executors import EXECUTORS
+
+    assert SWEEP_EXECUTORS == EXECUTORS
