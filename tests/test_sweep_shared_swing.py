@@ -91,3 +91,41 @@ def test_cli_executor_choices_are_the_executors():
     from stokes_cradle.runners.sweep.executors import EXECUTORS
 
     assert SWEEP_EXECUTORS == EXECUTORS
+
+
+def test_an_unstable_run_on_two_threads_says_what_it_says_alone():
+    """The compiled MuJoCo loop steps with the GIL released (runners/engines/native/loader.py):
+    MuJoCo's warning callback into Python, raised inside that loop by a state beyond its
+    velocity limit, still works on two threads at once and each run stops with the
+    diagnostic of the run alone (tests/test_native_loop.py, the same target)."""
+    import dataclasses
+    import threading
+
+    from stokes_cradle.runners.errors import RunUnstable
+    from stokes_cradle.runners.rig.run_loop import run
+    from stokes_cradle.scenes.catalog import resolve
+    from stokes_cradle.scenes.rig_builder import rig_from_spec
+
+    release = resolve("wet-pair", "fig6.2", {})
+    rig = rig_from_spec(release)
+    far = dataclasses.replace(rig, spheres=(rig.spheres[0], dataclasses.replace(rig.spheres[1], velocity=(2e10, 0, 0))))
+
+    def message():
+        with pytest.raises(RunUnstable) as info:
+            run(release, "mujoco", rig=far)
+        return str(info.value), info.value.where
+
+    alone = message()
+    assert "MuJoCo went unstable" in alone[0]
+    said = []
+
+    def worker():
+        for _ in range(5):
+            said.append(message())
+
+    threads = [threading.Thread(target=worker) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert said == [alone] * 10

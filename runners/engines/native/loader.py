@@ -1,8 +1,12 @@
 """Finding and checking the compiled loop's library (issue 12 items 1, 2, 4).
 
 The library is the extension ``stokes_cradle.runners.engines.native._cradle`` that the
-project's install builds (setup.py), used through :mod:`ctypes` (``PyDLL``: the GIL stays
-held, so MuJoCo's warning callback into Python is safe during ``mj_step``).  It is checked
+project's install builds (setup.py), used through :mod:`ctypes`: ``PyDLL`` (the GIL held:
+the short kernel calls), but ``cr_mj_advance``, the MuJoCo driver's stepping loop, through
+a ``CDLL`` handle of the same library, so the GIL is released while it steps and a sweep's
+threads step their runs at once (runners/sweep/executors.py); MuJoCo's warning callback
+into Python (runners/engines/mujoco.py) is still safe there, the bindings' callback takes
+the GIL (tests/test_sweep_shared_swing.py steps an unstable run on two threads).  It is checked
 once per process, lazily (a run on the theory never loads it):
 
 - :func:`kernel_status` - the pair-physics kernel (PyBullet, and the MuJoCo driver's
@@ -76,6 +80,9 @@ def _open(path: str):
     try:
         lib = C.PyDLL(path)
         _declare(lib)
+        stepping = C.CDLL(path).cr_mj_advance  # the GIL released while it steps (module docstring)
+        stepping.argtypes, stepping.restype = lib.cr_mj_advance.argtypes, lib.cr_mj_advance.restype
+        lib.cr_mj_advance = stepping
         got = {"run": lib.cr_sizeof_run(), "pair": lib.cr_sizeof_pair(), "rt": lib.cr_sizeof_rt(),
                "state": lib.cr_sizeof_state()}
         if lib.cr_layout() != layout.LAYOUT or got != layout.sizes():
