@@ -11,7 +11,15 @@ time printed apart; the pool's start-up is inside its wall time):
 - MuJoCo's Stokes's cradle, outcome over v_imp and x_f,2-3 (10^3 points; one rig run each).
 
 ``quick`` uses a fifth of those sizes for the theory and a tenth for MuJoCo; ``smoke``
-tiny ones, and only the wet pair on the pool and Dask (the suite's bench test).  Nothing is asserted about speed (the machine is shared): read the ratios.
+tiny ones, and only the wet pair on the pool and Dask (the suite's bench test).
+
+Then issue 22's sweep, ``cradle sweep stokes-cradle --preset hmu_cs_tk --engine mujoco
+--vary v_imp=0.3:2.5:30 --vary mu=5:30:8 --workers N`` (240 points; ``quick`` v_imp in 10
+values, 80 points; ``smoke`` 2 x 3 in-process), verified and ``--no-verify``, on every
+executor: in-process with every swing stepped (``--no-share-swing``, the per-point path),
+in-process, the pool, threads, Dask; the shared swings' rows are checked equal to the
+per-point rows in the same run.  Nothing is asserted about speed (the machine is
+shared): read the ratios.
 """
 from __future__ import annotations
 
@@ -37,6 +45,48 @@ def _maps(mode: str):
     ]
 
 
+def _issue_map(mode: str) -> tuple[str, dict]:
+    """(label, axes) of issue 22's sweep at this bench size (module docstring)."""
+    n_v = {"full": 30, "quick": 10, "smoke": 2}[mode]
+    n_mu = 8 if mode != "smoke" else 3
+    return f"mujoco stokes-cradle outcome(v_imp, mu) {n_v}x{n_mu}", {"v_imp": f"0.3:2.5:{n_v}", "mu": f"5:30:{n_mu}"}
+
+
+def _issue_rows(sz, workers: int, dask_address, tmp: Path) -> list[list[str]]:
+    """Issue 22's sweep on every executor, verified and not (module docstring)."""
+    from stokes_cradle.runners.api import sweep
+    from stokes_cradle.runners.sweep.table import comparable
+
+    label, axes = _issue_map(sz.mode)
+    executors = [("in-process, every swing stepped", dict(workers=1, share_swing=False)),
+                 ("in-process", dict(workers=1))]
+    if sz.mode != "smoke":
+        executors += [(f"pool x{workers}", dict(workers=workers, executor="pool")),
+                      (f"threads x{workers}", dict(workers=workers, executor="threads"))]
+        if dask_address is not None:
+            executors.append((f"dask LocalCluster x{workers}", dict(workers=workers, dask=dask_address)))
+    rows = []
+    for verify in (False, True):
+        base = ref = None
+        for k, (ex_label, kw) in enumerate(executors):
+            path = tmp / f"issue22-{int(verify)}-{k}.parquet"
+            try:
+                t = time.perf_counter()
+                df = sweep("stokes-cradle", axes, engine="mujoco", preset="hmu_cs_tk", out=path, verify=verify,
+                           progress=False, **kw)
+                wall = time.perf_counter() - t
+                same = comparable(df).equals(comparable(ref)) if ref is not None else None
+                ref = df if ref is None else ref
+                rate = len(df) / wall
+                base = rate if base is None else base
+                rows.append([label + (" verified" if verify else " --no-verify"), ex_label, f"{len(df):,}",
+                             f"{int((df['status'] == 'ok').sum()):,}", f"{wall:.2f}", f"{rate:,.0f}",
+                             f"{rate / base:.2f}x", "ref" if same is None else ("yes" if same else "NO")])
+            except Exception as exc:  # noqa: BLE001 - a failed row never stops the bench
+                rows.append([label, ex_label, "ERROR", f"{type(exc).__name__}: {str(exc)[:60]}", "", "", "", ""])
+    return rows
+
+
 def section_g(sz, out) -> None:
     from stokes_cradle.runners.api import sweep
     from stokes_cradle.runners.sweep.executors import default_workers
@@ -58,7 +108,7 @@ def section_g(sz, out) -> None:
     executors = [("in-process", 1, None), (f"pool x{workers}", workers, None)]
     if cluster is not None:
         executors.append((f"dask LocalCluster x{workers}", workers, cluster.scheduler_address))
-    rows = []
+    rows, issue = [], []
     try:
         with tempfile.TemporaryDirectory(prefix="cradle-bench-g-") as tmp:
             for label, scene, engine, preset, vary in _maps(sz.mode):
@@ -79,12 +129,15 @@ def section_g(sz, out) -> None:
                                      else f"{rate:.3g}", f"{rate / base:.2f}x"])
                     except Exception as exc:  # noqa: BLE001 - a failed row never stops the bench
                         rows.append([label, ex_label, "ERROR", f"{type(exc).__name__}: {str(exc)[:60]}", "", "", ""])
+            issue = _issue_rows(sz, workers, cluster.scheduler_address if cluster is not None else None, Path(tmp))
     finally:
         if cluster is not None:
             cluster.close()
     from stokes_cradle.runners.bench.tables import print_table
 
     print_table(["map", "executor", "points", "ok", "wall s", "points/s", "vs in-process"], rows, out)
+    out("  issue 22's sweep: the rows of every executor compared with those of the first (every swing stepped):")
+    print_table(["map", "executor", "points", "ok", "wall s", "points/s", "vs first", "same rows"], issue, out)
     if start_s is not None:
         out(f"  Dask LocalCluster start-up ({workers} workers): {start_s:.2f} s, not in the Dask rows' wall time; "
             "the pool's start-up is in its rows")

@@ -193,8 +193,7 @@ class RigRun:
         if self.compiled is not None:
             self.coast = None
         self.handed = False  # st is a state the compiled loop handed back: the Python iteration takes it
-        # a sweep's points that differ only in mu share the swing to the first film (shared_swing.py)
-        self.swing = shared_swing.for_run(self)
+        self.swing = shared_swing.for_run(self)  # a sweep's runs that differ only in mu: one swing
 
     # ------------------------------------------------------------ failing
     def partial(self, word: str, st_now) -> RunResult:

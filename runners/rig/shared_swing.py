@@ -141,37 +141,42 @@ def _attrs(obj) -> dict:
     return d if d is not None else {s: getattr(obj, s) for s in getattr(type(obj), "__slots__", ())}
 
 
-def _leaves(struct_type, base: int = 0) -> list[tuple[int, int]]:
-    """(offset, size) of every scalar of a ctypes struct, nested structs and arrays unrolled."""
-    out = []
-    for name, typ, *_ in struct_type._fields_:
-        off = base + getattr(struct_type, name).offset
-        out += _unroll(typ, off)
-    return out
+class _Probe(C.Structure):
+    _fields_ = [("x", C.c_int)]
 
 
-def _unroll(typ, off: int) -> list[tuple[int, int]]:
-    if isinstance(typ, type) and issubclass(typ, C.Structure):
-        return _leaves(typ, off)
-    if isinstance(typ, type) and issubclass(typ, C.Array):
-        step = C.sizeof(typ._type_)
+_CFIELD = type(_Probe.x)  # the descriptor type of a struct's fields (offset, size)
+
+
+def _leaves(obj, base: int, size: int) -> list[tuple[int, int]]:
+    """(offset, size) of every scalar of a ctypes struct instance, nested structs and arrays
+    unrolled (through the public field descriptors and sequence protocol)."""
+    if isinstance(obj, C.Structure):
         out = []
-        for i in range(typ._length_):
-            out += _unroll(typ._type_, off + i * step)
+        for name, field in vars(type(obj)).items():
+            if isinstance(field, _CFIELD):
+                out += _leaves(getattr(obj, name), base + field.offset, field.size)
         return out
-    return [(off, C.sizeof(typ))]
+    if isinstance(obj, C.Array):
+        step = C.sizeof(obj) // len(obj)
+        out = []
+        for i in range(len(obj)):
+            out += _leaves(obj[i], base + i * step, step)
+        return out
+    return [(base, size)]
 
 
 _LEAVES: dict = {}
 
 
 def _changed_leaves(struct, before: bytes, after: bytes) -> list[tuple[int, int, bytes, bytes]]:
-    """(offset, size, bytes before, bytes after) of every scalar of ``struct`` that differs."""
+    """(offset, size, bytes before, bytes after) of every scalar of ``struct`` that differs
+    (its leaves found once per struct type: ~6 ms for the compiled loop's ``Run``)."""
     import numpy as np
 
     t = type(struct)
     if t not in _LEAVES:
-        leaves = _leaves(t)
+        leaves = _leaves(struct, 0, C.sizeof(struct))
         owner = np.full(C.sizeof(t), -1, dtype=np.int64)  # the leaf each byte belongs to (padding: none)
         for k, (o, n) in enumerate(leaves):
             owner[o:o + n] = k

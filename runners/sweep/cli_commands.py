@@ -169,11 +169,8 @@ def _figure_args(p) -> None:
     p.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout (docs/json-schema.md)")
 
 
-def add_parsers(sub, engines) -> None:
-    """Register the three subcommands on the ``cradle`` parser's subparsers."""
-    import argparse
-
-    raw = argparse.RawDescriptionHelpFormatter
+def _sweep_parser(sub, engines, raw) -> None:
+    """The ``cradle sweep`` subcommand (``raw``: the help formatter that keeps the examples)."""
     p = sub.add_parser("sweep", help="run a scene over a grid of parameters (table of results, resumable)",
                        description="Run a scene over the cartesian product of the --vary axes on each engine and "
                                    "write one row per point and engine (.parquet or .csv; a rerun computes only "
@@ -217,6 +214,14 @@ def add_parsers(sub, engines) -> None:
     p.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout (the plan and "
                    "progress go to stderr; docs/json-schema.md)")
     p.set_defaults(func=cmd_sweep)
+
+
+def add_parsers(sub, engines) -> None:
+    """Register the three subcommands on the ``cradle`` parser's subparsers."""
+    import argparse
+
+    raw = argparse.RawDescriptionHelpFormatter
+    _sweep_parser(sub, engines, raw)
 
     p = sub.add_parser("plot", help="draw a sweep table: regime map or curves (PNG, PDF or SVG by the file name)",
                        description="Draw a sweep table: a regime map when --y is an input, curves when it is a "

@@ -48,6 +48,16 @@ class SweepReport:
     swings_shared: int = 0
     swings_stepped: int = 0
 
+    def take_notes(self, row: dict) -> None:
+        """Take a task's notes off its row (a failed theory batch, the shared swings)."""
+        retried = row.pop(BATCH_RETRIED, None)
+        if retried is not None:
+            self.batch_retries.append(tuple(retried))
+        shared = row.pop(SWINGS, None)
+        if shared is not None:
+            self.swings_shared += shared[0]
+            self.swings_stepped += shared[1]
+
     def lines(self) -> list[str]:
         where = f" -> {self.out}" if self.out else ""
         out = [f"sweep: {self.rows_total} rows{where}: {self.rows_before} already there, {self.rows_computed} computed "
@@ -165,6 +175,16 @@ def plan_tasks(grid: Grid, done: set[tuple[int, str]], *, settings, run_options:
     return tasks
 
 
+def _check_executor(executor: str | None, dask: str | None) -> None:
+    """Refuse an unknown ``--executor``, or one given with ``--dask``, before any work."""
+    from stokes_cradle.runners.sweep.executors import EXECUTORS
+
+    if executor is not None and executor not in EXECUTORS:
+        raise UsageError(f"option --executor={executor} is not allowed: one of {', '.join(EXECUTORS)}")
+    if executor is not None and dask:
+        raise UsageError(f"option --executor={executor} is not allowed with --dask (the Dask cluster runs the points)")
+
+
 def _progress(total: int, grid: Grid, enabled: bool | None):
     from tqdm import tqdm
 
@@ -183,12 +203,9 @@ def run_sweep(grid: Grid, out: Path | None = None, *, workers: int | None = None
     ``share_swing``: a rig engine's points that differ only in mu share their swing
     (:mod:`stokes_cradle.runners.rig.shared_swing`; the same rows); ``executor``: 'inline',
     'pool', 'threads' or None (:func:`stokes_cradle.runners.sweep.executors.make_executor`)."""
-    from stokes_cradle.runners.sweep.executors import EXECUTORS, default_workers, make_executor
+    from stokes_cradle.runners.sweep.executors import default_workers, make_executor
 
-    if executor is not None and executor not in EXECUTORS:
-        raise UsageError(f"option --executor={executor} is not allowed: one of {', '.join(EXECUTORS)}")
-    if executor is not None and dask:
-        raise UsageError(f"option --executor={executor} is not allowed with --dask (the Dask cluster runs the points)")
+    _check_executor(executor, dask)
     kind = executor
     t0 = time.perf_counter()
     run_options = dict(run_options or {})
@@ -223,13 +240,7 @@ def run_sweep(grid: Grid, out: Path | None = None, *, workers: int | None = None
                         bar.update(len(task["points"]))
                         continue
                     for row in rows:
-                        retried = row.pop(BATCH_RETRIED, None)
-                        if retried is not None:
-                            report.batch_retries.append(tuple(retried))
-                        shared = row.pop(SWINGS, None)
-                        if shared is not None:
-                            report.swings_shared += shared[0]
-                            report.swings_stepped += shared[1]
+                        report.take_notes(row)
                     if journal is not None:
                         journal.append(rows)
                     new.extend(rows)

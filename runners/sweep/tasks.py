@@ -16,6 +16,7 @@ modules and engine libraries are imported once per worker (:func:`warm_up`), not
 """
 from __future__ import annotations
 
+import functools
 import inspect
 import time
 from pathlib import Path
@@ -53,12 +54,18 @@ def warm_up(engines=("theory", "mujoco", "pybullet")) -> None:
         _WARM.add(name)
 
 
+@functools.lru_cache(maxsize=4)
+def _accepted(function) -> frozenset:
+    """The keyword names ``function`` takes (looked up once: ~0.1 ms a point otherwise)."""
+    return frozenset(inspect.signature(function).parameters)
+
+
 def _execute(spec, engine: str, settings, run_options: dict, log=None):
     """run_spec.execute, forwarding the run options (verify, tol, ...) it accepts."""
     from stokes_cradle.runners.run_spec import execute
 
     if run_options:
-        accepted = inspect.signature(execute).parameters
+        accepted = _accepted(execute)
         options = {k: v for k, v in run_options.items() if k in accepted}
         if engine.endswith("-native"):  # nothing of ours to compile: the baselines take the Python loop
             options.pop("kernel", None)
