@@ -43,6 +43,7 @@ rigid-agglomerate reading needs pairs of unequal bodies); every other parameter 
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,6 +51,7 @@ import numpy as np
 from stokes_cradle.forces.lubrication import P_ATM, lubrication_integral, velocity_change_scale
 from stokes_cradle.forces.film_variants import capped_rebound_speed, check_cavitation_pressure
 from stokes_cradle.forces.rebound import elastic_parameter, glass_transition_gap
+from stokes_cradle.forces.wet_normal_inverse import inverse_criterion
 from stokes_cradle.forces.errors import ParameterError
 
 #: criterion codes returned in :attr:`WetNormalOutcome.criterion`
@@ -247,6 +249,7 @@ def wet_normal_collision(
                                    p_gt=p_gt, E=E, nu=nu, x_gt_form=x_gt_form, rebound_speed=rebound_speed,
                                    outbound=outbound, p_atm=p_atm, p_cav=p_cav)
     n = v0f.size
+    cfg["inverse"] = inverse_criteria(cfg)
     if n <= CHUNK:
         parts = _solve(v0f, Kf, cfg, bisect=False)
     else:
@@ -295,13 +298,15 @@ def _prepare(v0, *, mu, a, m, x0, x_max=None, x_f=None, e_dry, x_b, p_gt=None, E
         raise ParameterError(f"parameter m={m!r} is not allowed: expected > 0 kg (reduced mass)")
     if p_gt is not None and rebound_speed == "current" and float(p_gt) - p_atm <= 0.0:
         raise ParameterError(f"parameter p_gt={p_gt!r} is not allowed: expected > p_atm={p_atm:g} Pa")
+    one_mass = m_arr.size == 1
     v0, m_arr = np.broadcast_arrays(v0, m_arr)
     shape = v0.shape
     K = velocity_change_scale(mu, a, m_arr)  # (m/s) per unit of I
     cfg = dict(mu=mu, a=a, x0=x0, X=x_max, x_f=x_f, e_dry=e_dry, x_b=x_b, p_gt=p_gt,
                elastic=E is not None and nu is not None, E=E, nu=nu, x_gt_form=x_gt_form,
                rebound_speed=rebound_speed, outbound=outbound, p_atm=p_atm,
-               p_cav=check_cavitation_pressure(p_cav, p_atm))
+               p_cav=check_cavitation_pressure(p_cav, p_atm),
+               K_one=float(velocity_change_scale(mu, a, float(m_arr.ravel()[0]))) if one_mass and v0.size else None)
     return v0.ravel(), np.ascontiguousarray(K, dtype=float).ravel(), shape, cfg
 
 
@@ -328,8 +333,15 @@ def _solve(v0f, Kf, cfg, bisect):
         """v, v' and v'' = -K (1 - x^2/X^2)/x^2 at x (the last from d/dx of (1-x/X)^2/x)."""
         return v_of(x, sel), dv_of(x, sel), -Kf[sel] * (1.0 - x * x * inv_X2) / (x * x)
 
+    K_all = Kf if cfg.get("K_one") is None else cfg["K_one"]  # one mass: the same K for every speed
+
+    def v_all(x):
+        return v0f - K_all * lubrication_integral(x, x0, X)
+
     candidates = []  # (code, gap array)
-    if cfg["rebound_speed"] == "impact":
+    if cfg.get("inverse") is not None and not bisect:  # one mass: the inverse of the threshold speed
+        candidates = [(code, crit.gaps(v0f)) for code, crit in cfg["inverse"]]
+    elif cfg["rebound_speed"] == "impact":
         # criteria frozen at the impact speed: gap is explicit, valid if reached with v > 0
         if p_gt is not None:
             form = cfg["x_gt_form"] if np.isfinite(X) else "small_gap"  # the exact root tends to it
@@ -338,8 +350,7 @@ def _solve(v0f, Kf, cfg, bisect):
         if cfg["elastic"]:
             C = 6.0 * np.pi * elastic_parameter(cfg["E"], cfg["nu"]) * mu * a**1.5 / np.sqrt(2.0)
             candidates.append((ELASTO, np.minimum((C * v0f) ** 0.4, x0)))
-        all_idx = np.arange(n)
-        candidates = [(c, np.where(v_of(g, all_idx) > 0.0, g, np.nan)) for c, g in candidates]
+        candidates = [(c, np.where(v_all(g) > 0.0, g, np.nan)) for c, g in candidates]
     else:
         if p_gt is not None:
             dp = float(p_gt) - p_atm
@@ -376,8 +387,7 @@ def _solve(v0f, Kf, cfg, bisect):
             candidates.append((ELASTO, _convex_largest_root(
                 hhr, hpdr, x0, n, bisect, lambda sel: (C * Kf[sel] / 2.5) ** 0.4)))
     # roughness: reached with v > 0
-    all_idx = np.arange(n)
-    xb_ok = v_of(np.full(n, min(x_b, x0)), all_idx) > 0.0
+    xb_ok = v_all(min(x_b, x0)) > 0.0
     candidates.append((ROUGH, np.where(xb_ok, min(x_b, x0), np.nan)))
 
     x_reb = np.full(n, np.nan)
@@ -388,7 +398,7 @@ def _solve(v0f, Kf, cfg, bisect):
         crit = np.where(take, code, crit)
     rebounds = np.isfinite(x_reb)
     xr_safe = np.where(rebounds, x_reb, x0)
-    v_reb = np.where(rebounds, v_of(xr_safe, all_idx), np.nan)
+    v_reb = np.where(rebounds, v_all(xr_safe), np.nan)
 
     u = cfg["e_dry"] * np.where(rebounds, v_reb, 0.0)
     x_end = min(cfg["x_f"], X)
@@ -403,6 +413,27 @@ def _solve(v0f, Kf, cfg, bisect):
         loss = 0.0
     u_f = np.where(rebounds, u - loss, 0.0)
     return x_reb, crit, v_reb, u_f
+
+
+def inverse_criteria(cfg) -> list | None:
+    """(code, :class:`~stokes_cradle.forces.wet_normal_inverse.InverseCriterion`) of every
+    speed-dependent criterion when all speeds share one K and the criteria use the current
+    v_n (else None: the per-speed Newton of :func:`_convex_largest_root`).  Glass
+    transition: G = dp x^2 / (3 mu a (1 - x^2/X^2)) + K I (the exact root; without the
+    bracket, small gap); elastohydrodynamic: G = x^(5/2)/C + K I (forces/wet_normal_inverse.py)."""
+    K = cfg.get("K_one")
+    if K is None or cfg["rebound_speed"] != "current":
+        return None
+    mu, a, x0, X = cfg["mu"], cfg["a"], cfg["x0"], cfg["X"]
+    out = []
+    if cfg["p_gt"] is not None:
+        dp = float(cfg["p_gt"]) - cfg["p_atm"]
+        kind = "glass_exact" if cfg["x_gt_form"] == "exact" and np.isfinite(X) else "glass_small"
+        out.append((GLASS, inverse_criterion(kind, dp / (3.0 * mu * a), K, x0, X)))
+    if cfg["elastic"]:
+        C = 6.0 * np.pi * elastic_parameter(cfg["E"], cfg["nu"]) * mu * a**1.5 / np.sqrt(2.0)
+        out.append((ELASTO, inverse_criterion("elastic", float(1.0 / C), K, x0, X)))
+    return out
 
 
 def _outcome(v0f, Kf, shape, x_reb, crit, v_reb, u_f) -> WetNormalOutcome:
@@ -437,8 +468,25 @@ def critical_speed(*, v_lo=1e-6, v_hi=10.0, rel_tol=1e-10, points=65, **params):
     from stick to bounce.  ``params`` are the keyword arguments of
     :func:`wet_normal_collision` (scalar ``m``).  Assumes one stick -> bounce transition
     in [v_lo, v_hi] (true for the normal pair: a faster pair reaches a smaller gap with more
-    speed left); returns NaN if it bounces at v_lo or never bounces by v_hi.
+    speed left); returns NaN if it bounces at v_lo or never bounces by v_hi.  The answer is
+    kept per parameter set (scalars; the last 64), so a second call for the same pair is free.
     """
+    params.update(v_lo=v_lo, v_hi=v_hi, rel_tol=rel_tol, points=points)
+    try:
+        key = tuple(sorted(params.items()))
+        hash(key)
+    except TypeError:  # an array parameter: not kept
+        return _critical_speed(**params)
+    return _critical_speed_kept(key)
+
+
+@functools.lru_cache(maxsize=64)
+def _critical_speed_kept(key: tuple) -> float:
+    return _critical_speed(**dict(key))
+
+
+def _critical_speed(*, v_lo, v_hi, rel_tol, points, **params) -> float:
+    """The multisection of :func:`critical_speed`."""
     grid = np.geomspace(v_lo, v_hi, points)
     for n in range(64):
         b = wet_normal_collision(grid, **params).bounce

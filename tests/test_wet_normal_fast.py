@@ -55,7 +55,9 @@ def test_chunked_newton_equals_the_reference(name):
     n = 3 * wn.CHUNK + 17
     v = K * np.geomspace(0.05, 500.0, n)
     v = np.concatenate([v, np.random.default_rng(3).permutation(v)[:wn.CHUNK + 5]])
-    fast, ref = wn.wet_normal_collision(v, **p), wn.wet_normal_collision_reference(v, **p)
+    # m per speed: the per-speed Newton (one scalar m takes the inverse path, tested below)
+    fast = wn.wet_normal_collision(v, **dict(p, m=np.full(v.size, p["m"])))
+    ref = wn.wet_normal_collision_reference(v, **p)
     assert fast.bounce.any() and (~fast.bounce).any()
     for field in ("bounce", "criterion", "stuck_on_approach"):
         assert np.array_equal(getattr(fast, field), getattr(ref, field)), field
@@ -92,3 +94,72 @@ def test_newton_minimum_is_the_root_of_h_prime():
     g, _ = hpd(x_n, sel)
     scale = 2.5 * x_n**1.5  # one of the two cancelling terms
     assert np.all(np.abs(g) <= 1e-12 * scale)
+
+
+# ------------------------------------------------------------------ one mass: the inverse path
+# Every speed of one pair shares K = 6 pi mu a^2 / m, and then the rebound gap is the inverse
+# of a threshold speed G(x) that does not depend on v0 (forces/wet_normal_inverse.py).  That
+# path and the per-speed Newton (taken when m is given per speed) solve the same equation
+# h(x) = 0 to round-off, so they differ only by the round-off of h amplified by the root's
+# conditioning: measured, x_rebound within 3e-14 relative and e_w within 2e-15 absolute on
+# the cases below at St 0.05-500 (and 8e-14 on the Fig. 6.3 beads), both paths within 3e-14
+# of an 80-bit Newton on the worst points.  Tolerances: 1e-13 relative on the gaps and
+# speeds, 1e-13 absolute on e_w (e_w <= 1).  At a tangency (a speed where the rebound first
+# becomes possible at the minimum of G: a double root, infinitely sensitive to v0) the two
+# can differ more; the random sets below allow 1e-12 there (measured worst 3e-13 over 300
+# random sets).
+
+def _inverse_vs_per_speed(p, v, rtol, e_atol):
+    fast = wn.wet_normal_collision(v, **p)
+    general = wn.wet_normal_collision(v, **dict(p, m=np.full(v.size, p["m"])))
+    for field in ("bounce", "criterion", "stuck_on_approach"):
+        assert np.array_equal(getattr(fast, field), getattr(general, field)), field
+    for field in ("x_rebound", "v_rebound"):
+        a, b = getattr(fast, field), getattr(general, field)
+        assert np.array_equal(np.isnan(a), np.isnan(b)), field
+        ok = ~np.isnan(a)
+        np.testing.assert_allclose(a[ok], b[ok], rtol=rtol, atol=0.0, err_msg=field)
+    np.testing.assert_allclose(fast.e_w, general.e_w, rtol=0.0, atol=e_atol)
+    np.testing.assert_allclose(fast.u_f / v, general.u_f / v, rtol=0.0, atol=e_atol)
+    return fast
+
+
+@pytest.mark.parametrize("name", list(_cases()))
+def test_one_mass_inverse_equals_the_per_speed_newton(name):
+    """St 0.05-500 (both sides of St*, every criterion acting somewhere, the criterion met at
+    film contact at the fast end), shuffled: the inverse path against today's per-speed path."""
+    p = _cases()[name]
+    K = velocity_change_scale(p["mu"], p["a"], p["m"])
+    v = np.random.default_rng(5).permutation(K * np.geomspace(0.05, 500.0, 20_000))
+    fast = _inverse_vs_per_speed(p, v, rtol=1e-13, e_atol=1e-13)
+    assert fast.bounce.any() and (~fast.bounce).any()
+    assert wn.inverse_criteria(wn._prepare(v, **p)[3]) is not None  # the inverse path was taken
+
+
+def test_one_mass_inverse_on_random_pairs():
+    """Random pairs inside the allowed ranges (a 10 um - 1 cm, mu 1e-3 - 100 Pa s, x0 1e-3 -
+    0.3 a, a fresh film x_max = x0, a thicker one or an immersed pair, x_b down to 1e-4 x0,
+    p_gt 1-1000 MPa or off, x_r on or off, both x_gt forms) and random St 0.01-1000,
+    including the fresh film's edge x0 = X where G(x0) is infinite."""
+    for seed in range(12):
+        rng = np.random.default_rng(seed)
+        a = 10 ** rng.uniform(-5, -2)
+        x0 = a * 10 ** rng.uniform(-3, -0.5)
+        X = [x0, x0 * 10 ** rng.uniform(0, 2), np.inf][seed % 3]
+        p = dict(mu=10 ** rng.uniform(-3, 2), a=a, m=0.5 * 4 / 3 * np.pi * a**3 * rng.uniform(2000, 8000), x0=x0,
+                 x_max=X, x_f=None if np.isinf(X) else X, e_dry=rng.uniform(0.5, 1.0),
+                 x_b=x0 * 10 ** rng.uniform(-4, -0.5), x_gt_form=["exact", "small_gap"][seed % 2])
+        if seed % 4 != 3:
+            p["p_gt"] = 10 ** rng.uniform(6, 9)
+        if seed % 5 != 4:
+            p.update(E=10 ** rng.uniform(9, 11.5), nu=0.3)
+        K = velocity_change_scale(p["mu"], p["a"], p["m"])
+        v = K * 10 ** rng.uniform(-2, 3, 3000)
+        _inverse_vs_per_speed(p, v, rtol=1e-12, e_atol=1e-12)
+
+
+def test_several_masses_keep_the_per_speed_newton():
+    """m per speed (the Stokes's cradle's agglomerates) takes the per-speed path: no inverse."""
+    p = _cases()["fig6.2 (x_gt exact + x_r)"]
+    v = np.array([0.1, 0.2])
+    assert wn.inverse_criteria(wn._prepare(v, **dict(p, m=np.array([p["m"], 2 * p["m"]])))[3]) is None

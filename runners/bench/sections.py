@@ -181,9 +181,9 @@ def section_a(sz: _Sizes, out) -> None:
             reps = sz.repeat if n <= 100_000 else max(1, sz.repeat // 2)
             t_c, res = _best(lambda: wet_normal_collision(v, **p), reps)
             t_r, ref = _best(lambda: wet_normal_collision_reference(v, **p), reps)
-            equal = bool(np.array_equal(res.e_w, ref.e_w) and np.array_equal(res.bounce, ref.bounce))
+            equal = bool(np.allclose(res.e_w, ref.e_w, rtol=0.0, atol=1e-13) and np.array_equal(res.bounce, ref.bounce))
             rows.append([f"{n:,}", "chunked + Newton", f"{t_c * 1e3:.1f}", _fmt_rate(n / t_c), f"{t_r / t_c:.2f}x",
-                         "identical" if equal else "DIFFERENT"])
+                         "within 1e-13" if equal else "DIFFERENT"])
             rows.append([f"{n:,}", "single pass + bisection", f"{t_r * 1e3:.1f}", _fmt_rate(n / t_r), "1x", ""])
             if ivp_rate is None:
                 pick = np.linspace(0, v.size - 1, sz.n_ivp_wet).astype(int)
@@ -195,6 +195,9 @@ def section_a(sz: _Sizes, out) -> None:
         _table(["speeds", "path", "wall ms", "collisions/s", "vs single pass", "e_w, outcome"], rows, out)
         out(f"  against solve_ivp on {sz.n_ivp_wet} common points: outcome {same * 100:.0f}% equal, "
             f"max |de_w| = {de:.2e}")
+        from stokes_cradle.runners.bench.theory_rate import wet_pair_api_rates
+
+        wet_pair_api_rates(sz.n_closed, sz.repeat, out, _table)
     except Exception as exc:  # noqa: BLE001 - a bench row never stops the bench
         out(_err_line("wet normal", exc))
 
