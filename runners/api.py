@@ -71,7 +71,7 @@ def numerics() -> list[dict[str, Any]]:
     """The table of the rig engines' numerical settings (``--numerics NAME=VALUE``), each
     {'name', 'default', 'unit', 'allowed'} (also printed by ``cradle params``);
     :func:`numerical_settings` builds a run's settings from such names and values."""
-    from stokes_cradle.runners.rig.budget import numerics_table
+    from stokes_cradle.runners.rig.settings import numerics_table
 
     return numerics_table()
 
@@ -136,7 +136,7 @@ def run(scene: str, engine: str = "theory", preset: str | None = None, *, dt_pol
     settings, given = file_numerics(sf, dt_policy, dt, numerics, set_numerics)
     if (engine != "theory" and spec.rig is not None and spec.rig.end.t_max is not None
             and (settings is None or settings.t_max is None)):  # a described rig's own end (docs/rigs.md)
-        from stokes_cradle.runners.rig.dt_policy import NumericalSettings
+        from stokes_cradle.runners.rig.settings import NumericalSettings
 
         settings = dataclasses.replace(settings or NumericalSettings(), t_max=float(spec.rig.end.t_max))
     numerics_given = dt_policy is not None or dt is not None or bool(numerics) or bool(set_numerics)

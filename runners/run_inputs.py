@@ -55,14 +55,13 @@ def body_list_text(spec, numerics: Mapping[str, Any] | None = None) -> str:
 
 def numerical_settings(dt_policy: str | None = None, dt: float | None = None,
                        numerics: Mapping[str, Any] | None = None):
-    """The :class:`stokes_cradle.runners.rig.dt_policy.NumericalSettings` of a rig run,
+    """The :class:`stokes_cradle.runners.rig.settings.NumericalSettings` of a rig run,
     always (the defaults when nothing is given; :func:`stokes_cradle.numerics` lists every
     setting with its default, unit and allowed range).  ``dt_policy`` 'adaptive' | 'fixed'; ``dt`` (s) the fixed step
     or the free-flight step of the adaptive policy; ``numerics`` any other setting of the
     adaptive policy by name (``gap_fraction``, ``rotation_step`` in rad, ``contact_steps``,
     ``t_window`` in s, ...).  Values may be numbers or strings (as from the command line)."""
-    from stokes_cradle.runners.rig.budget import NUMERIC_RANGES, allowed_text
-    from stokes_cradle.runners.rig.dt_policy import NumericalSettings
+    from stokes_cradle.runners.rig.settings import NUMERIC_RANGES, NumericalSettings, allowed_text
 
     tunable = [f.name for f in dataclasses.fields(NumericalSettings) if f.name not in ("policy", "dt")]
     kwargs: dict[str, Any] = {}
@@ -144,7 +143,7 @@ def file_numerics(scene_file, dt_policy: str | None = None, dt: Any = None,
 
 
 def _settings_class():
-    from stokes_cradle.runners.rig.dt_policy import NumericalSettings
+    from stokes_cradle.runners.rig.settings import NumericalSettings
 
     return NumericalSettings
 

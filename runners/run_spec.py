@@ -42,9 +42,9 @@ def execute(spec, engine: str = "theory", settings=None, log=None, *, tol=None, 
     which ran and why."""
     if kernel is not None and kernel not in KERNELS:
         raise ParameterError(f"parameter kernel={kernel!r} is not allowed: expected one of {', '.join(KERNELS)}")
-    from stokes_cradle.runners.rig import accuracy as acc
+    from stokes_cradle.runners.rig.accuracy_options import parse_budget, parse_tolerance
 
-    tolerance, spend = acc.parse_tolerance(tol), acc.parse_budget(budget)  # bad input fails before any run
+    tolerance, spend = parse_tolerance(tol), parse_budget(budget)  # bad input fails before any run
     if engine == "theory":
         if kernel is not None:
             raise ParameterError(f"parameter kernel={kernel} is not allowed with engine theory: the theory has no "
@@ -64,11 +64,11 @@ def _theory_run(spec, log) -> RunResult:
     """The theory's run of ``spec``, its accuracy record, and its log if asked: what the log
     holds, and why not its time history if it has none, goes into ``extra['theory_log']``,
     the summary and a warning (never dropped)."""
-    from stokes_cradle.runners.rig import accuracy as acc
+    from stokes_cradle.runners.rig.accuracy_records import theory_accuracy
     from stokes_cradle.runners.theory import run_theory
 
     result = run_theory(spec)
-    result.accuracy = acc.theory_accuracy(result)
+    result.accuracy = theory_accuracy(result)
     if log is None:
         return result
     from stokes_cradle.runners.record.theory_log import log_theory

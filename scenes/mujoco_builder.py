@@ -53,11 +53,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from xml.sax.saxutils import escape
 
 from stokes_cradle.scenes.rig import Rig, SphereBody, StringSpec
 
 DEFAULT_TIMESTEP = 1e-4  #: s; the steppers set the timestep on every step anyway
+
+
+def escape(text: str, entities: dict[str, str] | None = None) -> str:
+    """``&``, ``<`` and ``>`` of ``text`` as XML entities, then each key of ``entities`` as
+    its value: what :func:`xml.sax.saxutils.escape` does, without the import of
+    ``xml.sax`` (it loads ``urllib.request``, ~20 ms of a MuJoCo run's start-up)."""
+    text = text.replace("&", "&amp;").replace(">", "&gt;").replace("<", "&lt;")
+    for key, value in (entities or {}).items():
+        text = text.replace(key, value)
+    return text
 
 
 def _f(x: float) -> str:

@@ -1,10 +1,10 @@
 """What a rig run may be asked to do, checked before it starts: the allowed range of
 every numerical setting, a fixed step the strings can carry, and the step budget.
 
-Ranges (:data:`NUMERIC_RANGES`): every field of
-:class:`stokes_cradle.runners.rig.dt_policy.NumericalSettings` has a declared range (with
-its unit), so ``--numerics gap_fraction=1e-300`` is refused in one line like a scene
-parameter out of range.
+Ranges (:data:`NUMERIC_RANGES`, in :mod:`stokes_cradle.runners.rig.settings` and handed on
+here): every field of :class:`~stokes_cradle.runners.rig.settings.NumericalSettings` has a
+declared range (with its unit), so ``--numerics gap_fraction=1e-300`` is refused in one
+line like a scene parameter out of range.
 
 Fixed step and strings: semi-implicit Euler is unstable on the strings' stretch mode for
 w dt > 2 (:data:`stokes_cradle.runners.rig.dt_policy.STRING_OMEGA_DT`); a fixed step past
@@ -32,70 +32,15 @@ the steps it implies and what would fit.
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 
 from stokes_cradle.runners.rig.dt_policy import NumericalSettings, STRING_OMEGA_DT, string_mode_omega, \
     string_step_limit
 from stokes_cradle.runners.rig.film import rebound_gap
 from stokes_cradle.runners.rig.lubrication import film_integral
+from stokes_cradle.runners.rig.settings import (  # noqa: F401 - handed on (their old home)
+    NUMERIC_RANGES, allowed_text, check_ranges, numerics_table)
 from stokes_cradle.scenes.params import ParameterError
-
-#: allowed range of every numerical setting: name -> (low, high, unit); None values of
-#: t_max / t_window mean "the default" and are always allowed
-NUMERIC_RANGES: dict[str, tuple[float, float, str]] = {
-    "dt": (1e-15, 0.01, "s"),
-    "dt_free": (1e-9, 0.01, "s"),
-    "gap_fraction": (1e-4, 0.5, "-"),
-    "rebound_window": (1e-3, 1.0, "-"),
-    "landing_overshoot": (1e-8, 0.1, "-"),
-    "film_steps": (1.0, 1e5, "-"),
-    "rotation_step": (1e-5, 0.5, "rad"),
-    "contact_steps": (5.0, 1e5, "-"),
-    "hard_overlap": (1e-12, 1e-2, "-"),
-    "dt_min": (1e-16, 1e-6, "s"),
-    "t_max": (0.0, 1000.0, "s"),
-    "t_window": (0.0, 1000.0, "s"),
-    "max_steps": (1.0, 1e10, "-"),
-    "energy_factor": (1.01, 1e6, "-"),
-    "rebound_tolerance": (1e-3, 1.0, "-"),
-    "event_tolerance": (1e-8, 0.99, "-"),
-    "arrest_fraction": (1e-6, 0.5, "-"),
-    "beta_stop_deg": (1.0, 360.0, "deg"),
-}
-
-
-def allowed_text(name: str) -> str:
-    """'low to high unit' of a numerical setting (its declared range)."""
-    lo, hi, unit = NUMERIC_RANGES[name]
-    return f"{lo:g} to {hi:g}" + ("" if unit == "-" else f" {unit}")
-
-
-def numerics_table() -> list[dict]:
-    """Every numerical setting: {'name', 'default', 'unit', 'allowed'} (for ``cradle params``)."""
-    defaults = NumericalSettings()
-    rows = []
-    for f in dataclasses.fields(NumericalSettings):
-        if f.name in NUMERIC_RANGES:
-            rows.append({"name": f.name, "default": getattr(defaults, f.name), "unit": NUMERIC_RANGES[f.name][2],
-                         "allowed": allowed_text(f.name)})
-    return rows
-
-
-def check_ranges(settings: NumericalSettings) -> None:
-    """Every numerical setting within :data:`NUMERIC_RANGES` (ParameterError, one line)."""
-    for f in dataclasses.fields(settings):
-        if f.name not in NUMERIC_RANGES:
-            continue
-        value = getattr(settings, f.name)
-        if value is None:
-            continue
-        lo, hi, unit = NUMERIC_RANGES[f.name]
-        if not (lo <= value <= hi):
-            what = "option --dt" if f.name == "dt" else f"numerical setting {f.name}"
-            raise ParameterError(f"{what}={value:g} is not allowed: allowed range {allowed_text(f.name)}"
-                                 + (" (dimensionless)" if unit == "-" else ""))
-
 
 def check_fixed_step(settings: NumericalSettings, rig) -> None:
     """A fixed step past the stability limit w dt = 2 of the strings' stretch mode."""

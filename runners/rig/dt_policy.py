@@ -1,8 +1,9 @@
 """Time-step policies of the run loop and their settings (docs/architecture.md, numerical
 design points).
 
-:class:`NumericalSettings` is an explicit, picklable dataclass (sweeps and the speed-vs-error
-benchmark vary it).  Two policies:
+The settings they read, :class:`NumericalSettings`, live in
+:mod:`stokes_cradle.runners.rig.settings` (light: a theory run checks them without importing
+the pair physics) and are handed on from here.  Two policies:
 
 ``fixed``: every step is ``dt_fixed``.
 
@@ -49,134 +50,18 @@ rebound gap.  ``dt_min`` is a floor against a pathological zero step.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 from stokes_cradle.runners.rig.capillary import bridge_force
 from stokes_cradle.runners.rig.film import SEPARATED, TURNING, rebound_gap_of
 from stokes_cradle.runners.rig.lubrication import film_integral
 from stokes_cradle.runners.rig.pair_physics import PairPhysics
+from stokes_cradle.runners.rig.settings import NumericalSettings, fixed  # noqa: F401 - handed on (their old home)
 from stokes_cradle.scenes.params import ParameterError
 
 #: a pair within this fraction of its interaction range counts as in it (landing round-off)
 ENGAGE_TOL = 1e-5
 #: TURNING (runners/rig/film.py): a tangential pair turns when omega d > TURNING v_ref
-
-
-@dataclass(frozen=True)
-class NumericalSettings:
-    """Numerical settings of a run (SI; all picklable plain values).
-
-    policy: 'adaptive' or 'fixed'.
-    dt (s or None): fixed policy: the step (None = 1e-6 s); adaptive policy: if given, the
-      free-flight step (overrides ``dt_free``).  This is what ``cradle run --dt`` sets.
-    dt_free (s): the adaptive policy's free-flight step (coarse; 1 ms resolves the 1 m
-      pendulum and the 1.2 kN/m string mode, ~35 steps per string period).
-    gap_fraction (-): f, the largest gap change per step as a fraction of the remaining
-      distance to the rebound gap (approach) or of the gap (rebound).
-    rebound_window (-): w: within w x_reb of the rebound gap the pair takes one step that
-      lands it just past it (by ``landing_overshoot`` x_reb), with the step fixed by the
-      exact end speed over the landing distance (the lubrication integral).
-    landing_overshoot (-): how far past the rebound gap the landing step aims, in x_reb.
-    film_steps (-): at least this many steps to cross a film of thickness x_range at v_ref.
-    rotation_step (rad): largest turn of a rotating pair's line of centres per step (for a
-      turning pair it replaces the film_steps cap).
-    contact_steps (-): steps per estimated dry contact time.
-    hard_overlap (-): allowed overlap of hard spheres, in radii.
-    dt_min (s): floor of the adaptive step.
-    t_max (s or None): time limit; None = first-contact time of the rig + ``t_window``.
-    t_window (s or None): how long after first contact a run may take to settle (default
-      limit); None = 1.2 s for the oblique pendulum (a stuck doublet turns back under its
-      strings within about a quarter of the 2 s pendulum period), 4 s for it with its
-      strings off (:meth:`window`), 0.3 s otherwise.  A run stopped by the limit reports
-      the outcome ``undecided``.
-    max_steps: hard cap on the step count (unstable diagnostic when exceeded).
-    energy_factor (-): kinetic energy above this multiple of the reference energy
-      (initial kinetic + the striker's at v_imp) is a runaway (unstable diagnostic).
-    rebound_tolerance (-): a step that lands more than this fraction of the rebound gap past
-      it has jumped through the film: the run stops with a diagnostic (the fixed policy at
-      too large a step; with events located, only a band opened past it allows that).
-    arrest_fraction (-): default threshold |v_n| < fraction * (the pair's initial v_n) for
-      "stopped", when the scene has no ``arrest_fraction`` parameter.
-    beta_stop_deg (deg): a stuck rotating pair is settled as S when it has turned this far.
-    event_tolerance (-): how far past a film or contact event (rebound gap, film entry,
-      film end or bridge rupture, dry touch and release) a step may land, as a fraction of
-      the event's length scale (runners/rig/events.py); a step that would go further is
-      retried shorter, landing on the event.  Pairs whose events fall inside this band at
-      the same state rebound together (the simultaneous rule of runners/rig/impulses.py).
-    """
-
-    policy: str = "adaptive"
-    dt: float | None = None
-    dt_free: float = 1e-3
-    gap_fraction: float = 0.1
-    rebound_window: float = 0.2
-    landing_overshoot: float = 5e-5
-    film_steps: float = 20.0
-    rotation_step: float = 0.01
-    contact_steps: float = 50.0
-    hard_overlap: float = 1e-6
-    dt_min: float = 1e-12
-    t_max: float | None = None
-    t_window: float | None = None
-    max_steps: int = 2_000_000
-    energy_factor: float = 4.0
-    rebound_tolerance: float = 0.25
-    arrest_fraction: float = 0.01
-    beta_stop_deg: float = 180.0
-    event_tolerance: float = 1e-4
-
-    def __post_init__(self):
-        if self.policy not in ("adaptive", "fixed"):
-            raise ParameterError(f"parameter policy={self.policy!r} is not allowed: expected one of adaptive, fixed")
-        if self.dt is not None and not (isinstance(self.dt, (int, float)) and math.isfinite(self.dt) and self.dt > 0.0):
-            raise ParameterError(f"parameter dt={self.dt!r} is not allowed: expected a finite number > 0 (unit: s)")
-        for name in ("dt_free", "gap_fraction", "rebound_window", "landing_overshoot", "film_steps", "rotation_step",
-                     "contact_steps", "hard_overlap", "dt_min", "energy_factor", "arrest_fraction", "rebound_tolerance",
-                     "event_tolerance"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
-                raise ParameterError(f"parameter {name}={value!r} is not allowed: expected a finite number > 0")
-        for name in ("t_max", "t_window"):
-            value = getattr(self, name)
-            if value is not None and not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0.0):
-                raise ParameterError(f"parameter {name}={value!r} is not allowed: expected a finite number >= 0 (unit: s) or None")
-        if not (isinstance(self.max_steps, int) and self.max_steps >= 1):
-            raise ParameterError(f"parameter max_steps={self.max_steps!r} is not allowed: expected a whole number >= 1")
-        if not (isinstance(self.beta_stop_deg, (int, float)) and 0.0 < self.beta_stop_deg <= 360.0):
-            raise ParameterError(f"parameter beta_stop_deg={self.beta_stop_deg!r} is not allowed: expected 0 to 360 (unit: deg)")
-        if self.gap_fraction >= 1.0:
-            raise ParameterError(f"parameter gap_fraction={self.gap_fraction!r} is not allowed: expected 0 to 1 (exclusive)")
-
-    def window(self, scene: str, strings: bool = True) -> float:
-        """The settle window after first contact for ``scene`` (s): ``t_window`` if set;
-        else 1.2 s for the oblique pendulum on its strings, 4 s without them (a free
-        pair separates only by its own spin: SRS after 0.35 s at theta0 = 60 deg, 1.74 s at
-        30 deg, 16 s at 10 deg in the theory, so a run at small angles may end undecided),
-        0.3 s otherwise."""
-        if self.t_window is not None:
-            return float(self.t_window)
-        if scene == "oblique-pendulum":
-            return 1.2 if strings else 4.0
-        return 0.3
-
-    @property
-    def dt_fixed(self) -> float:
-        """The fixed policy's step (s)."""
-        return 1e-6 if self.dt is None else float(self.dt)
-
-    @property
-    def dt_coarse(self) -> float:
-        """The adaptive policy's free-flight step (s)."""
-        return float(self.dt_free if self.dt is None else self.dt)
-
-    def with_(self, **changes) -> "NumericalSettings":
-        """A copy with some settings replaced."""
-        return replace(self, **changes)
-
-
-def fixed(dt: float, **kw) -> NumericalSettings:
-    """Settings of the fixed-dt policy with step ``dt`` (s)."""
-    return NumericalSettings(policy="fixed", dt=dt, **kw)
 
 
 def _cover(dist: float, v: float, g: float) -> float:

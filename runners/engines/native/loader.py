@@ -167,8 +167,6 @@ def probe(model, data) -> tuple[bool, str]:
 
 
 def _check_mujoco(lib) -> tuple[bool, str]:
-    import glob
-
     import mujoco
 
     import stokes_cradle.runners.engines.mujoco  # noqa: F401 - installs the warning hook the check looks for
@@ -180,8 +178,10 @@ def _check_mujoco(lib) -> tuple[bool, str]:
         return False, (f"the compiled loop was built against MuJoCo {header}, the installed MuJoCo is "
                        f"{mujoco.mj_version()}: rerun `make install`; MuJoCo runs use the Python loop")
     folder = os.path.dirname(mujoco.__file__)
-    names = sorted(glob.glob(os.path.join(folder, "libmujoco.so*")) + glob.glob(os.path.join(folder, "libmujoco*.dylib"))
-                   + glob.glob(os.path.join(folder, "mujoco.dll")))
+    # (os.listdir, not glob: fnmatch compiles its patterns, ~10 ms of a first MuJoCo run)
+    names = sorted(os.path.join(folder, n) for n in os.listdir(folder)
+                   if n.startswith("libmujoco.so") or (n.startswith("libmujoco") and n.endswith(".dylib"))
+                   or n == "mujoco.dll")
     if not names:
         return False, f"no libmujoco in {folder}: MuJoCo runs use the Python loop"
     try:
