@@ -12,7 +12,7 @@
                         [--native-contacts]
     cradle inspect PATH.rrd [--json]
     cradle demo
-    cradle bench [--quick | --smoke] [--sections abcdefghi] [--json]
+    cradle bench [--quick | --smoke] [--sections abcdefghij] [--json]
     cradle sweep SCENE --vary NAME=START:STOP:N[:log] [--vary NAME=v1,v2,...] --out FILE.parquet|FILE.csv ...
     cradle plot FILE --x NAME --y NAME [--color outcome|NAME] [-o FILE.png]
     cradle compare FILE [FILE2] [--by strings|engine] [-o FILE.png]
@@ -410,8 +410,8 @@ def cmd_bench(args) -> int:
     if args.work_precision or args.scene or args.engine or args.out:
         return cli_bench(args)
     sections = args.sections
-    if sections is not None and (not sections or set(sections) - set("abcdefghi")):
-        raise UsageError(f"option --sections={shown(sections)!r} is not allowed: letters from abcdefghi")
+    if sections is not None and (not sections or set(sections) - set("abcdefghij")):
+        raise UsageError(f"option --sections={shown(sections)!r} is not allowed: letters from abcdefghij")
     if not args.json:
         return bench_main(quick=args.quick, smoke=args.smoke, sections=sections)
     from stokes_cradle.runners.json_out import bench_record

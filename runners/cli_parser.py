@@ -215,10 +215,11 @@ def _add_bench(sub, commands: dict) -> None:
              "  cradle bench --work-precision --scene wet-pair --engine mujoco --out wp")
     p.add_argument("--quick", action="store_true", help="small sizes: under a minute in all")
     p.add_argument("--smoke", action="store_true", help="tiny sizes: checks that every section runs")
-    p.add_argument("--sections", help="a subset of abcdefghi: a wet closed form vs ODE, b oblique batch vs ODE, "
+    p.add_argument("--sections", help="a subset of abcdefghij: a wet closed form vs ODE, b oblique batch vs ODE, "
                    "c step cost, d every preset on both engines, e accuracy vs cost, f logging cost, "
                    "g sweep points per second (in-process, pool, Dask), h the error estimate at the hard "
-                   "points and its overhead, i the MuJoCo plugin vs the loops and the bare mj_step floor")
+                   "points and its overhead, i the MuJoCo plugin vs the loops and the bare mj_step floor, "
+                   "j start-up (fresh cradle run processes, first vs next run in a process)")
     p.add_argument("--work-precision", action="store_true",
                    help="error against cost at hard points, per engine, loop and ladder of settings: CSV tables "
                         "and PNG work-precision diagrams in --out (docs/benchmarks.md: Work-precision diagrams)")

@@ -39,7 +39,11 @@ h. the error estimate at the hard points: the default policy's true error agains
 i. the pair physics inside MuJoCo: the passive-force plugin stepped by ``mujoco.rollout``
    (C) and from Python, beside the bare ``mj_step`` floor (C and Python), the compiled and
    the Python loop (first and next run), and batched rollouts on 1 and 2 threads
-   (:mod:`stokes_cradle.runners.bench.plugin_cost`).
+   (:mod:`stokes_cradle.runners.bench.plugin_cost`);
+j. start-up: fresh ``cradle run`` processes (theory, MuJoCo) beside the python / numpy /
+   MuJoCo import floors, the first run in a process against the next, and a fresh
+   fixed-step run's wall over its steps against the bare ``mj_step`` C floor
+   (:mod:`stokes_cradle.runners.bench.startup`).
 
 ``quick=True`` keeps every section small (well under a minute in total); ``smoke=True``
 (tests) is a tiny variant of each section that only checks that it runs.  A measurement
@@ -57,7 +61,7 @@ from pathlib import Path
 
 from stokes_cradle.runners.bench.tables import print_table as _table
 
-SECTIONS = ("a", "b", "c", "d", "e", "f", "g", "h", "i")
+SECTIONS = ("a", "b", "c", "d", "e", "f", "g", "h", "i", "j")
 TITLES = {
     "a": "a. wet normal collisions per second (closed form, its former single-pass form, per-point solve_ivp)",
     "b": "b. oblique collisions per second (vectorised batch vs per-point solve_ivp)",
@@ -68,6 +72,7 @@ TITLES = {
     "g": "g. sweep points per second per engine and executor (in-process, local pool, Dask LocalCluster)",
     "h": "h. the error estimate at the hard points (default vs verified vs a tight reference; its overhead)",
     "i": "i. the pair physics inside MuJoCo (plugin) vs the loops and the bare mj_step floor, one fixed step",
+    "j": "j. start-up: fresh cradle run processes, the first run in a process vs the next, vs the C floor",
 }
 
 
@@ -472,13 +477,19 @@ def section_i(sz: _Sizes, out) -> None:
     plugin_section(sz, out)
 
 
+def section_j(sz: _Sizes, out) -> None:
+    from stokes_cradle.runners.bench.startup import section_j as startup_section
+
+    startup_section(sz, out)
+
+
 _FUNCS = {"a": section_a, "b": section_b, "c": section_c, "d": section_d, "e": section_e, "f": section_f,
-          "g": section_g, "h": section_h, "i": section_i}
+          "g": section_g, "h": section_h, "i": section_i, "j": section_j}
 
 
 def main(quick: bool = False, smoke: bool = False, sections=None, out=None, collect: dict | None = None) -> int:
     """Run the bench and print its tables.  ``quick``: small sizes (< 60 s in total);
-    ``smoke``: tiny sizes (tests); ``sections``: a subset of 'abcdefgh'; ``out``: a
+    ``smoke``: tiny sizes (tests); ``sections``: a subset of 'abcdefghij'; ``out``: a
     print-like function (default: print, flushed); ``collect``: a dict filled with the
     figures as data (mode, wall_s, failures, sections: [{id, title, wall_s, lines, tables:
     [{headers, rows}]}], cells as printed; ``cradle bench --json``).  Returns 0, or 1 if
