@@ -57,8 +57,9 @@ def _step_table(sz, out, err_line, table) -> dict:
         f"2 spheres, 4 strings); film = the Stokes's cradle default rig (3 spheres, 6 strings) from contact, "
         f"gap_fraction {sz.film_fraction:g}, both films injected and solved together; release run = a whole "
         f"default Stokes's cradle release run at 1.38 m/s (swing, films, 8 events, located steps); the bare loop runs "
-        f"the same dt sequence on the same model (MuJoCo: tendons included, mj_step looped in C, the strict baseline; "
-        f"bare py = the same loop through the Python bindings; PyBullet: no strings, the stepper adds them, from "
+        f"the same dt sequence on the same model (MuJoCo: tendons included, mj_step looped in C, the strict baseline, "
+        f"with MuJoCo's profiler callback off as the compiled loop steps; bare py = the same loop through the Python "
+        f"bindings, profiler on as they install it; PyBullet: no strings, the stepper adds them, from "
         f"Python); python / compiled = the whole loop from log.begin to log.end per step; kernel = the compiled "
         f"loop's own steps timed inside the kernel (the iterations Python takes - events, located steps - left "
         f"out: the injected step itself); best of {sz.repeat}, interleaved.")

@@ -5,6 +5,9 @@ process on one scene at one fixed step (issue 22 item 4).
 Rows, all on the same exported model and the same number of steps N (the loop's own run):
 
 - ``bare mj_step, C loop``: ``mujoco.rollout`` of the model without the plugin (the floor);
+- ``bare mj_step, C loop (rollout), profiler off``: the same with MuJoCo's profiler
+  callback off, as the compiled loop steps
+  (:func:`stokes_cradle.runners.engines.native.loader.profiler_off`);
 - ``bare mj_step, Python loop``: ``mujoco.mj_step`` in a Python ``for`` loop;
 - ``plugin, C loop``: ``mujoco.rollout`` of the model with the plugin;
 - ``plugin, Python loop``: ``mujoco.mj_step`` of it from Python;
@@ -109,6 +112,10 @@ def measure(scene="stokes-cradle", preset="hmu_cs_tk", values=None, dt=1e-7, rep
     spec = sc.resolve(scene, preset, **values)
     bare, plug = _models(spec, dt)
     rows["bare mj_step, C loop (rollout)"] = (_rollout_s(bare, n, repeat), n)
+    from stokes_cradle.runners.engines.native.loader import profiler_off
+
+    with profiler_off():  # as the compiled loop steps (the bindings' timer callback off)
+        rows["bare mj_step, C loop (rollout), profiler off"] = (_rollout_s(bare, n, repeat), n)
     rows["bare mj_step, Python loop"] = (_python_s(bare, n, repeat), n)
     rows["plugin, C loop (rollout)"] = (_rollout_s(plug, n, repeat), n)
     rows["plugin, Python loop"] = (_python_s(plug, n, repeat), n)
@@ -147,6 +154,12 @@ def section_i(sz, out) -> None:
     from stokes_cradle.runners.bench.tables import print_table
 
     print_table(["path", "per step / point", "per run / point", "vs C floor"], rows, out)
+    quiet = res["rows"]["bare mj_step, C loop (rollout), profiler off"]
+    quiet_us = 1e6 * quiet[0] / quiet[1]
+    nxt = res["rows"]["loop compiled, next run"]
+    out(f"  the compiled loop steps with MuJoCo's profiler callback off (the bindings install one: every stage of "
+        f"every step reads the clock); against the floor with it off too ({quiet_us:.2f} us/step) the compiled "
+        f"next run is {1e6 * nxt[0] / nxt[1] / quiet_us:.2f}x")
     out("  one-time costs: 'first run' rows include the model build and set-up; 'next run' the set-up only;")
     out("  the rollout rows the rollout call only (the model compiled before).  The batch rows: per-step")
     out("  ratio = wall / (points x N) against the C floor (1 thread) - below 1x means the threads overlap.")

@@ -13,9 +13,11 @@ Rows, each the best (and the median) of N fresh processes, run interleaved:
   left is this scene's one-time work - its model build, its release-speed root);
 - a fresh ``cradle run`` at a fixed step (the Stokes's cradle from contact, dt = 1e-7 s,
   Euler): the run's own wall time over its steps (what ``cradle run`` reports: model
-  build and set-up in) and the process wall over the steps, against a bare ``mj_step``
-  of the same exported model stepped by ``mujoco.rollout`` (C) the same number of steps
-  in this process (the floor).
+  build and set-up in, and the imports the run triggers) and the process wall over the
+  steps, against a bare ``mj_step`` of the same exported model stepped by
+  ``mujoco.rollout`` (C) the same number of steps in this process (the floor), with
+  MuJoCo's profiler callback as the bindings install it and off (as the compiled loop
+  steps: :func:`stokes_cradle.runners.engines.native.loader.profiler_off`).
 
 The processes run with the environment of the bench, bytecode caching on (a user's
 ``__pycache__``; ``PYTHONDONTWRITEBYTECODE`` set would recompile every module of ours in
@@ -109,9 +111,10 @@ def fixed_step_run() -> dict[str, float]:
     return {"process_s": wall, "wall_s": float(record["wall_s"]), "steps": int(record["engine_steps"])}
 
 
-def c_floor_s(steps: int, repeat: int) -> float:
+def c_floor_s(steps: int, repeat: int, profiler: bool = True) -> float:
     """Seconds of ``steps`` bare ``mj_step`` calls from C (``mujoco.rollout``) on the
-    exported model of the fixed-step run (no pair physics), best of ``repeat``."""
+    exported model of the fixed-step run (no pair physics), best of ``repeat``;
+    ``profiler`` False: with MuJoCo's profiler callback off, as the compiled loop steps."""
     import mujoco
     import numpy as np
     from mujoco import rollout
@@ -127,11 +130,20 @@ def c_floor_s(steps: int, repeat: int) -> float:
     kind = mujoco.mjtState.mjSTATE_FULLPHYSICS
     state = np.empty(mujoco.mj_stateSize(m, kind))
     mujoco.mj_getState(m, d, state, kind)
+    from stokes_cradle.runners.engines.native.loader import mujoco_status, profiler_off
+
+    mujoco_status()  # (finds the wheel's libmujoco, whose profiler callback profiler_off switches)
     best = float("inf")
     for _ in range(max(1, repeat)):
-        t = time.perf_counter()
-        rollout.rollout(m, [d], state[None, :], nstep=steps)
-        best = min(best, time.perf_counter() - t)
+        if profiler:
+            t = time.perf_counter()
+            rollout.rollout(m, [d], state[None, :], nstep=steps)
+            best = min(best, time.perf_counter() - t)
+        else:
+            with profiler_off():
+                t = time.perf_counter()
+                rollout.rollout(m, [d], state[None, :], nstep=steps)
+                best = min(best, time.perf_counter() - t)
     return best
 
 
@@ -175,16 +187,21 @@ def section_j(sz, out) -> None:
     fixed = fixed_step_run()
     n = fixed["steps"]
     floor = c_floor_s(n, repeat)
+    quiet = c_floor_s(n, repeat, profiler=False)
     floor_us = 1e6 * floor / n
     out("")
     out(f"  a fresh `cradle {' '.join(FIXED_RUN[:-1])}`: {n} steps, against a bare mj_step C loop "
         f"(mujoco.rollout) of its exported model, {n} steps in this process")
     rows = []
     for label, sec in (("bare mj_step, C loop (the floor)", floor),
+                       ("bare mj_step, C loop, MuJoCo's profiler off (as the compiled loop steps)", quiet),
                        ("the run's own wall (cradle run's report: model build, set-up in)", fixed["wall_s"]),
                        ("the whole process (imports, parse, print in)", fixed["process_s"])):
         us = 1e6 * sec / n
         rows.append([label, f"{us:.2f} us/step", _ms(sec), f"{us / floor_us:.2f}x"])
     print_table(["path", "per step", "per run", "vs C floor"], rows, out)
-    out(f"  goal: the run's own wall over its steps <= {GOALS['fresh_over_floor']}x the floor; one-time costs are in "
-        "the 'first run' rows and both fixed-step rows, none in the floor (model compiled before)")
+    own = fixed["wall_s"] / floor
+    out(f"  goal: the run's own wall over its steps <= {GOALS['fresh_over_floor']}x the floor: {own:.2f}x ("
+        + ("met" if own <= GOALS["fresh_over_floor"] else "not met") + f"; {fixed['wall_s'] / quiet:.2f}x the floor "
+        "with the profiler off); one-time costs are in the 'first run' rows and both fixed-step rows, none in the "
+        "floors (model compiled before)")

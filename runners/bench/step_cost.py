@@ -6,7 +6,8 @@ On the same model and the same dt sequence (recorded from one run of the loop):
 - ``bare_us``: a bare engine loop, nothing but the engine step (MuJoCo: the wheel's
   ``mj_step`` with ``opt.timestep`` set when dt changes, looped in C by the compiled
   library's ``cr_mj_bare`` where it is built - the strict baseline, no Python between the
-  steps; PyBullet: ``stepSimulation`` with ``setTimeStep`` when dt changes, from Python,
+  steps, with MuJoCo's profiler callback off as the compiled loop steps
+  (:func:`~stokes_cradle.runners.engines.native.loader.profiler_off`); PyBullet: ``stepSimulation`` with ``setTimeStep`` when dt changes, from Python,
   there being no C API), on a fresh data/world of the same model; ``bindings_bare_us``: the
   same MuJoCo loop through the Python bindings (``mujoco.mj_step`` in a Python for loop:
   0.3-0.5 us a step more);
@@ -142,9 +143,10 @@ def _bare_c(rig, dts):
     try:
         buf = (ctypes.c_double * len(dts))(*dts)
         tu = s.units[2] if len(s.units) > 2 else 1.0
-        t0 = _pc()
-        lib.cr_mj_bare(s.model._address, s.data._address, loader.mj_step_address(), buf, len(dts), tu)
-        return _pc() - t0
+        with loader.profiler_off():  # as the compiled loop steps: like for like with its kernel
+            t0 = _pc()
+            lib.cr_mj_bare(s.model._address, s.data._address, loader.mj_step_address(), buf, len(dts), tu)
+            return _pc() - t0
     finally:
         s.close()
 

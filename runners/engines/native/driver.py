@@ -262,7 +262,8 @@ class CompiledLoop:
             while True:
                 t0 = perf_counter()
                 if self.backend == "mujoco":
-                    n = self.lib.cr_mj_advance(self._ref, 1 << 62)
+                    with loader.profiler_off():  # (the bindings' timer callback: ~40 % of a bare step)
+                        n = self.lib.cr_mj_advance(self._ref, 1 << 62)
                 else:
                     n = self._advance_pybullet()
                 self.kernel_seconds += perf_counter() - t0

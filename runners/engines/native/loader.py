@@ -28,6 +28,7 @@ import ctypes as C
 import hashlib
 import importlib.util
 import os
+from contextlib import contextmanager
 
 from stokes_cradle.runners.engines.native import layout
 
@@ -192,4 +193,30 @@ def _check_mujoco(lib) -> tuple[bool, str]:
         return False, f"{names[0]} is not the library the bindings use: MuJoCo runs use the Python loop"
     _cache["mj_step"] = C.cast(mj.mj_step, C.c_void_p).value
     _cache["libmujoco"] = mj  # keep the handle
+    try:
+        _cache["mjcb_time"] = C.c_void_p.in_dll(mj, "mjcb_time")
+    except ValueError:  # (no such global: nothing to switch off)
+        pass
     return True, ""
+
+
+@contextmanager
+def profiler_off():
+    """MuJoCo's profiler off while the compiled loop steps (``mjcb_time`` NULL, put back
+    after).  The Python bindings install a timer callback at import so that
+    ``mjData.timer`` fills; MuJoCo then reads the clock at the start and end of every stage
+    of every step, which is about 40 % of a bare ``mj_step`` of the Stokes's cradle
+    (``cradle bench`` sections i and j print both floors).  No physics reads the timers:
+    the answers are the same bit for bit; only the run's own ``mjData.timer`` stays empty.
+    A callback set meanwhile (not ours: the GIL is held while the loop steps) is kept."""
+    slot = _cache.get("mjcb_time")
+    if slot is None:
+        yield
+        return
+    saved = slot.value
+    slot.value = None
+    try:
+        yield
+    finally:
+        if slot.value is None:
+            slot.value = saved
