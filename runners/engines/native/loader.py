@@ -200,6 +200,12 @@ def _check_mujoco(lib) -> tuple[bool, str]:
     return True, ""
 
 
+def profiler_callback() -> int | None:
+    """The address in ``mjcb_time`` now (None: no profiler callback, or no MuJoCo driver)."""
+    slot = _cache.get("mjcb_time")
+    return None if slot is None else slot.value
+
+
 @contextmanager
 def profiler_off():
     """MuJoCo's profiler off while the compiled loop steps (``mjcb_time`` NULL, put back
