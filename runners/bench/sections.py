@@ -59,6 +59,7 @@ import time
 import traceback
 from pathlib import Path
 
+from stokes_cradle.runners.bench.startup import section_j  # (imports nothing heavy)
 from stokes_cradle.runners.bench.tables import print_table as _table
 
 SECTIONS = ("a", "b", "c", "d", "e", "f", "g", "h", "i", "j")
@@ -478,12 +479,6 @@ def section_i(sz: _Sizes, out) -> None:
     from stokes_cradle.runners.bench.plugin_cost import section_i as plugin_section
 
     plugin_section(sz, out)
-
-
-def section_j(sz: _Sizes, out) -> None:
-    from stokes_cradle.runners.bench.startup import section_j as startup_section
-
-    startup_section(sz, out)
 
 
 _FUNCS = {"a": section_a, "b": section_b, "c": section_c, "d": section_d, "e": section_e, "f": section_f,
