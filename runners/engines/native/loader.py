@@ -221,7 +221,9 @@ def profiler_off():
     of every step, which is about 40 % of a bare ``mj_step`` of the Stokes's cradle
     (``cradle bench`` sections i and j print both floors).  No physics reads the timers:
     the answers are the same bit for bit; only the run's own ``mjData.timer`` stays empty.
-    A callback set meanwhile (not ours: the GIL is held while the loop steps) is kept."""
+    A callback set meanwhile (not ours) is kept.  The loop steps with the GIL released, so a
+    sweep's threads may overlap here: the last to leave puts the callback back, and one
+    thread's put-back can switch the profiler on under another's steps (timers only)."""
     slot = _cache.get("mjcb_time")
     if slot is None:
         yield
