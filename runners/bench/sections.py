@@ -39,7 +39,11 @@ h. the error estimate at the hard points: the default policy's true error agains
 i. the pair physics inside MuJoCo: the passive-force plugin stepped by ``mujoco.rollout``
    (C) and from Python, beside the bare ``mj_step`` floor (C and Python), the compiled and
    the Python loop (first and next run), and batched rollouts on 1 and 2 threads
-   (:mod:`stokes_cradle.runners.bench.plugin_cost`).
+   (:mod:`stokes_cradle.runners.bench.plugin_cost`);
+j. start-up: fresh ``cradle run`` processes (theory, MuJoCo) beside the python / numpy /
+   MuJoCo import floors, the first run in a process against the next, and a fresh
+   fixed-step run's wall over its steps against the bare ``mj_step`` C floor
+   (:mod:`stokes_cradle.runners.bench.startup`).
 
 ``quick=True`` keeps every section small (well under a minute in total); ``smoke=True``
 (tests) is a tiny variant of each section that only checks that it runs.  A measurement
@@ -55,9 +59,10 @@ import time
 import traceback
 from pathlib import Path
 
+from stokes_cradle.runners.bench.startup import section_j  # (imports nothing heavy)
 from stokes_cradle.runners.bench.tables import print_table as _table
 
-SECTIONS = ("a", "b", "c", "d", "e", "f", "g", "h", "i")
+SECTIONS = ("a", "b", "c", "d", "e", "f", "g", "h", "i", "j")
 TITLES = {
     "a": "a. wet normal collisions per second (closed form, its former single-pass form, per-point solve_ivp)",
     "b": "b. oblique collisions per second (vectorised batch vs per-point solve_ivp)",
@@ -68,6 +73,7 @@ TITLES = {
     "g": "g. sweep points per second per engine and executor (in-process, local pool, Dask LocalCluster)",
     "h": "h. the error estimate at the hard points (default vs verified vs a tight reference; its overhead)",
     "i": "i. the pair physics inside MuJoCo (plugin) vs the loops and the bare mj_step floor, one fixed step",
+    "j": "j. start-up: fresh cradle run processes, the first run in a process vs the next, vs the C floor",
 }
 
 
@@ -181,9 +187,9 @@ def section_a(sz: _Sizes, out) -> None:
             reps = sz.repeat if n <= 100_000 else max(1, sz.repeat // 2)
             t_c, res = _best(lambda: wet_normal_collision(v, **p), reps)
             t_r, ref = _best(lambda: wet_normal_collision_reference(v, **p), reps)
-            equal = bool(np.array_equal(res.e_w, ref.e_w) and np.array_equal(res.bounce, ref.bounce))
+            equal = bool(np.allclose(res.e_w, ref.e_w, rtol=0.0, atol=1e-13) and np.array_equal(res.bounce, ref.bounce))
             rows.append([f"{n:,}", "chunked + Newton", f"{t_c * 1e3:.1f}", _fmt_rate(n / t_c), f"{t_r / t_c:.2f}x",
-                         "identical" if equal else "DIFFERENT"])
+                         "within 1e-13" if equal else "DIFFERENT"])
             rows.append([f"{n:,}", "single pass + bisection", f"{t_r * 1e3:.1f}", _fmt_rate(n / t_r), "1x", ""])
             if ivp_rate is None:
                 pick = np.linspace(0, v.size - 1, sz.n_ivp_wet).astype(int)
@@ -195,6 +201,9 @@ def section_a(sz: _Sizes, out) -> None:
         _table(["speeds", "path", "wall ms", "collisions/s", "vs single pass", "e_w, outcome"], rows, out)
         out(f"  against solve_ivp on {sz.n_ivp_wet} common points: outcome {same * 100:.0f}% equal, "
             f"max |de_w| = {de:.2e}")
+        from stokes_cradle.runners.bench.theory_rate import wet_pair_api_rates
+
+        wet_pair_api_rates(sz.n_closed, sz.repeat, out, _table)
     except Exception as exc:  # noqa: BLE001 - a bench row never stops the bench
         out(_err_line("wet normal", exc))
 
@@ -473,12 +482,12 @@ def section_i(sz: _Sizes, out) -> None:
 
 
 _FUNCS = {"a": section_a, "b": section_b, "c": section_c, "d": section_d, "e": section_e, "f": section_f,
-          "g": section_g, "h": section_h, "i": section_i}
+          "g": section_g, "h": section_h, "i": section_i, "j": section_j}
 
 
 def main(quick: bool = False, smoke: bool = False, sections=None, out=None, collect: dict | None = None) -> int:
     """Run the bench and print its tables.  ``quick``: small sizes (< 60 s in total);
-    ``smoke``: tiny sizes (tests); ``sections``: a subset of 'abcdefgh'; ``out``: a
+    ``smoke``: tiny sizes (tests); ``sections``: a subset of 'abcdefghij'; ``out``: a
     print-like function (default: print, flushed); ``collect``: a dict filled with the
     figures as data (mode, wall_s, failures, sections: [{id, title, wall_s, lines, tables:
     [{headers, rows}]}], cells as printed; ``cradle bench --json``).  Returns 0, or 1 if

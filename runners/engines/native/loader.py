@@ -1,8 +1,12 @@
 """Finding and checking the compiled loop's library (issue 12 items 1, 2, 4).
 
 The library is the extension ``stokes_cradle.runners.engines.native._cradle`` that the
-project's install builds (setup.py), used through :mod:`ctypes` (``PyDLL``: the GIL stays
-held, so MuJoCo's warning callback into Python is safe during ``mj_step``).  It is checked
+project's install builds (setup.py), used through :mod:`ctypes`: ``PyDLL`` (the GIL held:
+the short kernel calls), but ``cr_mj_advance``, the MuJoCo driver's stepping loop, through
+a ``CDLL`` handle of the same library, so the GIL is released while it steps and a sweep's
+threads step their runs at once (runners/sweep/executors.py); MuJoCo's warning callback
+into Python (runners/engines/mujoco.py) is still safe there, the bindings' callback takes
+the GIL (tests/test_sweep_shared_swing.py steps an unstable run on two threads).  It is checked
 once per process, lazily (a run on the theory never loads it):
 
 - :func:`kernel_status` - the pair-physics kernel (PyBullet, and the MuJoCo driver's
@@ -28,6 +32,7 @@ import ctypes as C
 import hashlib
 import importlib.util
 import os
+from contextlib import contextmanager
 
 from stokes_cradle.runners.engines.native import layout
 
@@ -76,6 +81,9 @@ def _open(path: str):
     try:
         lib = C.PyDLL(path)
         _declare(lib)
+        stepping = C.CDLL(path).cr_mj_advance  # the GIL released while it steps (module docstring)
+        stepping.argtypes, stepping.restype = lib.cr_mj_advance.argtypes, lib.cr_mj_advance.restype
+        lib.cr_mj_advance = stepping
         got = {"run": lib.cr_sizeof_run(), "pair": lib.cr_sizeof_pair(), "rt": lib.cr_sizeof_rt(),
                "state": lib.cr_sizeof_state()}
         if lib.cr_layout() != layout.LAYOUT or got != layout.sizes():
@@ -167,8 +175,6 @@ def probe(model, data) -> tuple[bool, str]:
 
 
 def _check_mujoco(lib) -> tuple[bool, str]:
-    import glob
-
     import mujoco
 
     import stokes_cradle.runners.engines.mujoco  # noqa: F401 - installs the warning hook the check looks for
@@ -180,8 +186,10 @@ def _check_mujoco(lib) -> tuple[bool, str]:
         return False, (f"the compiled loop was built against MuJoCo {header}, the installed MuJoCo is "
                        f"{mujoco.mj_version()}: rerun `make install`; MuJoCo runs use the Python loop")
     folder = os.path.dirname(mujoco.__file__)
-    names = sorted(glob.glob(os.path.join(folder, "libmujoco.so*")) + glob.glob(os.path.join(folder, "libmujoco*.dylib"))
-                   + glob.glob(os.path.join(folder, "mujoco.dll")))
+    # (os.listdir, not glob: fnmatch compiles its patterns, ~10 ms of a first MuJoCo run)
+    names = sorted(os.path.join(folder, n) for n in os.listdir(folder)
+                   if n.startswith("libmujoco.so") or (n.startswith("libmujoco") and n.endswith(".dylib"))
+                   or n == "mujoco.dll")
     if not names:
         return False, f"no libmujoco in {folder}: MuJoCo runs use the Python loop"
     try:
@@ -192,4 +200,38 @@ def _check_mujoco(lib) -> tuple[bool, str]:
         return False, f"{names[0]} is not the library the bindings use: MuJoCo runs use the Python loop"
     _cache["mj_step"] = C.cast(mj.mj_step, C.c_void_p).value
     _cache["libmujoco"] = mj  # keep the handle
+    try:
+        _cache["mjcb_time"] = C.c_void_p.in_dll(mj, "mjcb_time")
+    except ValueError:  # (no such global: nothing to switch off)
+        pass
     return True, ""
+
+
+def profiler_callback() -> int | None:
+    """The address in ``mjcb_time`` now (None: no profiler callback, or no MuJoCo driver)."""
+    slot = _cache.get("mjcb_time")
+    return None if slot is None else slot.value
+
+
+@contextmanager
+def profiler_off():
+    """MuJoCo's profiler off while the compiled loop steps (``mjcb_time`` NULL, put back
+    after).  The Python bindings install a timer callback at import so that
+    ``mjData.timer`` fills; MuJoCo then reads the clock at the start and end of every stage
+    of every step, which is about 40 % of a bare ``mj_step`` of the Stokes's cradle
+    (``cradle bench`` sections i and j print both floors).  No physics reads the timers:
+    the answers are the same bit for bit; only the run's own ``mjData.timer`` stays empty.
+    A callback set meanwhile (not ours) is kept.  The loop steps with the GIL released, so a
+    sweep's threads may overlap here: the last to leave puts the callback back, and one
+    thread's put-back can switch the profiler on under another's steps (timers only)."""
+    slot = _cache.get("mjcb_time")
+    if slot is None:
+        yield
+        return
+    saved = slot.value
+    slot.value = None
+    try:
+        yield
+    finally:
+        if slot.value is None:
+            slot.value = saved
