@@ -59,7 +59,9 @@ LEFT_PANEL_BUTTON = (1519, 17)
 #: timeline's ends): a click there moves the time cursor (a click on the ruler above it
 #: would set the time selection instead)
 TRACK_Y, TRACK_X0, TRACK_X1 = 819, 201, 1569
-WAIT_MS = int(os.environ.get('SCREENSHOT_WAIT_MS', '45000'))  #: software WebGL on a busy machine is slow
+WAIT_MS = int(os.environ.get('SCREENSHOT_WAIT_MS', '20000'))  #: the least wait after opening a log (ms)
+MAX_WAIT_S = 240  #: the most (s): software WebGL on a busy machine is slow
+STILL_S = 6  #: two captures this far apart (s) that are the same: the view has settled
 
 
 def _free_port() -> int:
@@ -136,11 +138,34 @@ def _capture(page, png: Path) -> None:
     cdp.detach()
 
 
-def _open(page, web_port: int, files: _FileServer, rrd: Path) -> None:
-    """Open the log in a fresh page of the viewer (no state kept from the previous log)."""
+def _settle(page) -> float:
+    """Wait until the page stops changing (s waited): the view opens paused, so once the
+    file is loaded -- its final layout, sent at its end, applied -- and drawn, two captures
+    :data:`STILL_S` apart are the same; at least :data:`WAIT_MS`, at most :data:`MAX_WAIT_S`
+    (a large log loads for tens of seconds in software WebGL on a busy machine, showing
+    the layout sent at its start meanwhile)."""
+    import base64
+
+    start = time.time()
+    page.wait_for_timeout(WAIT_MS)
+    cdp = page.context.new_cdp_session(page)
+    last = None
+    while time.time() - start < MAX_WAIT_S:
+        shot = base64.b64decode(cdp.send("Page.captureScreenshot", {"format": "png"})["data"])
+        if shot == last:
+            break
+        last = shot
+        page.wait_for_timeout(STILL_S * 1000)
+    cdp.detach()
+    return time.time() - start
+
+
+def _open(page, web_port: int, files: _FileServer, rrd: Path) -> float:
+    """Open the log in a fresh page of the viewer (no state kept from the previous log);
+    the seconds it took to settle."""
     url = f"http://127.0.0.1:{web_port}/?url=http%3A%2F%2F127.0.0.1%3A{files.port}%2F{rrd.name}&renderer=webgl"
     page.goto(url)
-    page.wait_for_timeout(WAIT_MS)  # wasm start-up, the file loaded, the views drawn (slow in software)
+    return _settle(page)  # wasm start-up, the file loaded, the views drawn (slow in software)
 
 
 def shoot(scene: str, out_dir: Path, tmp: Path, page, web_port: int, files: _FileServer) -> list[str]:
@@ -152,18 +177,18 @@ def shoot(scene: str, out_dir: Path, tmp: Path, page, web_port: int, files: _Fil
     r = info["result"]
     lines = []
     shots = [(scene, None)] + [(name, f) for name, (s, f) in LATE.items() if s == scene]
-    _open(page, web_port, files, rrd)
+    waited = _open(page, web_port, files, rrd)
     for name, fraction in shots:  # in time order: the late shots move the cursor on
         where = "as opened (first contact)"
         if fraction is not None:
             page.mouse.click(TRACK_X0 + fraction * (TRACK_X1 - TRACK_X0), TRACK_Y)
-            page.wait_for_timeout(max(WAIT_MS // 3, 5000))
+            waited = _settle(page)
             where = f"cursor at {fraction:.0%} of first contact..end"
         png = out_dir / f"{name}.png"
         _capture(page, png)
         _shrink(png)
         lines.append(f"{name:19s} {r.engine:9s} {r.outcome:16s} window {lo:.6f}-{hi:.6f} s of 0-{r.sim_time:.6f} s, "
-                     f"{where}  -> {png.relative_to(REPO) if png.is_relative_to(REPO) else png} "
+                     f"{where} (settled after {waited:.0f} s)  -> {png.relative_to(REPO) if png.is_relative_to(REPO) else png} "
                      f"({png.stat().st_size / 1024:.0f} KiB)")
     return lines
 
@@ -181,9 +206,9 @@ def shoot_sweep(out_dir: Path, tmp: Path, page, web_port: int, files: _FileServe
     logs = sorted(folder.glob("*.rrd"))
     urls = "&".join(f"url={quote(f'http://127.0.0.1:{files.port}/sweep/{p.name}', safe='')}" for p in logs)
     page.goto(f"http://127.0.0.1:{web_port}/?{urls}&renderer=webgl")
-    page.wait_for_timeout(WAIT_MS)
+    _settle(page)
     page.mouse.click(*LEFT_PANEL_BUTTON)
-    page.wait_for_timeout(max(WAIT_MS // 3, 5000))
+    _settle(page)
     png = out_dir / f"sweep-{scene}.png"
     _capture(page, png)
     _shrink(png)

@@ -146,3 +146,17 @@ def test_sweep_log_dir_one_recording_per_row_with_the_point_as_properties(tmp_pa
 
         info = inspect_rrd(row["log"])
         assert info["outcome"] == row["outcome"] and info["params"]["St"] == pytest.approx(row["St"])
+        # opened side by side, the logs of one scene share one layout (the viewer keeps one
+        # per application id): it fixes no point's collision window on the axes or the time
+        # selection, so each plot fits the recording shown
+        from stokes_cradle.runners.record.inspect import final_blueprint
+
+        assert reader.recordings()[0].application_id == "stokes-cradle-wet-pair"
+        names = [x for c in reader.stream(store=reader.recordings()[0]) if c.entity_path == "/__properties"
+                 and "RecordingInfo:name" in c.to_record_batch().schema.names
+                 for x in c.to_record_batch().column("RecordingInfo:name").to_pylist()]
+        assert names and str(names[0][0]).startswith(f"St={row['St']:g}: wet-pair"), names  # the point first
+        fields = {name for store in final_blueprint(reader) for chunk in reader.stream(store=store)
+                  for name in chunk.to_record_batch().schema.names}
+        assert "TimePanelBlueprint:timeline" in fields
+        assert "TimeAxis:view_range" not in fields and "TimePanelBlueprint:time_selection" not in fields

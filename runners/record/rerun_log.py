@@ -97,13 +97,20 @@ class RerunLog(ColumnWriter, RunLog):
       None (no file).
     properties: more recording properties, {name: {key: value}} (a sweep's row: its sweep
       id, point number and varied inputs), shown and filterable in the viewer.
+    shared_layout: one of many logs opened together (a sweep's): the layout fixes no
+      run's collision window (:func:`stokes_cradle.runners.record.view.blueprint`).
+    label: put before the recording's name in the viewer ("St=2: wet-pair [fig6.2] on
+      mujoco"), so logs opened together tell apart even when the name is cut short.
     """
 
     takes_spins = True
 
     def __init__(self, path: str | Path | None, force: bool = False, *, max_frames_per_s: float | None = 10000.0,
                  chunk_steps: int = 20000, spawn: bool = False, connect: str | None = None,
-                 properties: Mapping[str, Mapping[str, Any]] | None = None) -> None:
+                 properties: Mapping[str, Mapping[str, Any]] | None = None, shared_layout: bool = False,
+                 label: str | None = None) -> None:
+        self.shared_layout = bool(shared_layout)
+        self.label = label
         self.properties = {str(k): dict(v) for k, v in (properties or {}).items()}
         self.spawn = bool(spawn)
         self.connect = (connect or DEFAULT_URL) if connect is not None else None
@@ -181,7 +188,8 @@ class RerunLog(ColumnWriter, RunLog):
             raise ParameterError(f"log path {self.path}: cannot write there ({exc})") from None
         self._rec = rec
         preset = getattr(spec, "preset", None)
-        rec.send_recording_name(f"{scene}{' [' + preset + ']' if preset else ''} on {self.engine}")
+        name = f"{scene}{' [' + preset + ']' if preset else ''} on {self.engine}"
+        rec.send_recording_name(f"{self.label}: {name}" if self.label else name)
 
         # buffers (one entry per accepted step since the last flush)
         self._t: list[float] = []
@@ -441,7 +449,8 @@ class RerunLog(ColumnWriter, RunLog):
         so an interrupted check's log says where it stopped."""
         path = previous if previous is not None else self.path
         sibling = RerunLog(path, force=self.force or previous is not None, max_frames_per_s=self.max_frames_per_s,
-                           chunk_steps=self.chunk_steps, properties=self.properties)
+                           chunk_steps=self.chunk_steps, properties=self.properties, shared_layout=self.shared_layout,
+                           label=self.label)
         sibling.stage = (f"the error check's level {level} (time-step policy refined {2 ** level}x), before the "
                          "reported run was logged")
         return sibling
@@ -465,7 +474,9 @@ class RerunLog(ColumnWriter, RunLog):
         """The (pair, quantity) series and sphere series a run of this scene will log, for
         the blueprint sent before any data: the head-on quantities, and the tangential
         ones for oblique scenes; the spheres' v_x (v_y and spin for oblique scenes)."""
-        qs = ("gap", "v_n", "pressure", "F_n") + (("F_t", "F_c", "beta", "omega", "xi") if self._planar_motion else ())
+        wet = getattr(self.spec, "scene", "") != "newtons-cradle"  # the dry cradle has no film pressure
+        qs = ("gap", "v_n") + (("pressure",) if wet else ()) + ("F_n",) \
+            + (("F_t", "F_c", "beta", "omega", "xi") if self._planar_motion else ())
         axes = ("v_x", "v_y", "spin") if self._planar_motion else ("v_x",)
         n = len(self._radii or ())
         return ({(p, q) for p in self._pair_names for q in qs},
@@ -505,4 +516,4 @@ class RerunLog(ColumnWriter, RunLog):
                                     scene.startswith("oblique"))
         unit = "m" if self._view_scale == 1.0 else f"{1.0 / self._view_scale:g} m"
         return blueprint(plots, window, camera, getattr(self.spec, "scene", ""), unit, self._t_contact,
-                         final=not expected)
+                         final=not expected, shared=self.shared_layout)

@@ -171,13 +171,16 @@ START_LAYOUT = "stokes-cradle view at the run's start (the final one replaces it
 
 
 def blueprint(plots_spec, window, camera, scene_name: str, unit: str = "m", t_contact: float | None = None,
-              final: bool = True):
+              final: bool = True, shared: bool = False):
     """The viewer layout (module docstring).  ``plots_spec``: [(title, [entity paths])];
     ``window``: (t_lo, t_hi) s or None; ``camera``: (eye, target) or None, in the 3-D
     views' unit ``unit`` (``m``, or e.g. ``0.0001 m`` for magnified tiny spheres);
     ``t_contact``: the first contact (s): the views then run on the ``since_contact``
     timeline (time from that contact, which starts there, so the cursor opens on it).  ``final``: the
-    layout of a finished log (else the one sent before any data, :data:`START_LAYOUT`)."""
+    layout of a finished log (else the one sent before any data, :data:`START_LAYOUT`).
+    ``shared``: one of many logs opened together (a sweep's points): the viewer keeps one
+    layout per application id, the one loaded last, for all of them, so no run's window
+    is fixed on the axes or the time selection -- each plot fits the recording shown."""
     import rerun.blueprint as rrb
 
     timeline = "sim_time"
@@ -186,7 +189,7 @@ def blueprint(plots_spec, window, camera, scene_name: str, unit: str = "m", t_co
         window = (max(window[0] - t_contact, 0.0), max(window[1] - t_contact, 0.0))
 
     ranges = axis = None
-    if window is not None:
+    if window is not None and not shared:
         lo, hi = window
         start, end = rrb.TimeRangeBoundary.absolute(seconds=lo), rrb.TimeRangeBoundary.absolute(seconds=hi)
         axis = rrb.TimeAxis(view_range=rrb.TimeRange(start=start, end=end))
@@ -219,7 +222,7 @@ def blueprint(plots_spec, window, camera, scene_name: str, unit: str = "m", t_co
     # paused: the cursor stays where the viewer opens it, at the start of since_contact
     # (the first contact); press play to loop over the collision window
     panel = {"timeline": timeline, "play_state": "paused"}
-    if window is not None and window[1] > window[0]:
+    if window is not None and window[1] > window[0] and not shared:
         lo_ns, hi_ns = int(round(window[0] * 1e9)), int(round(window[1] * 1e9))
         panel.update(time_selection=rrb.components.AbsoluteTimeRange(lo_ns, hi_ns), loop_mode="selection",
                      playback_speed=(window[1] - window[0]) / PLAYBACK_WALL_S)

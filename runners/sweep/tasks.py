@@ -83,7 +83,9 @@ def _point_log(task: dict, point: int, inputs: dict):
 
     path = Path(task["log_dir"]) / f"{point:05d}-{task['engine']}.rrd"
     props = {"sweep_id": task["context"]["sweep_id"], "point": point, "engine": task["engine"], **inputs}
-    return RerunLog(path, force=True, properties={"sweep": props})
+    label = ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in inputs.items()) or f"#{point}"
+    return RerunLog(path, force=True, properties={"sweep": props}, shared_layout=True,  # opened side by side
+                    label=label)
 
 
 def _resolve(task: dict, inputs: dict):
