@@ -98,25 +98,25 @@ def _plain(v) -> bool:
 
 
 def _same(a, b) -> bool:
-    """``a`` is ``b`` bit for bit: the same types, floats by their bits (so -0.0 and 0.0
-    differ and a NaN equals a NaN), containers element by element."""
-    ta = type(a)
-    if ta is not type(b):
-        return False
-    if ta is float:
-        return (a == b and (a != 0.0 or math.copysign(1.0, a) == math.copysign(1.0, b))) or (a != a and b != b)
-    if ta is tuple or ta is list:
-        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
-    if ta is dict:
-        return a.keys() == b.keys() and all(_same(x, b[k]) for k, x in a.items())
-    if ta is BodyState:
-        return (_same(a.time, b.time) and _same(a.positions, b.positions) and _same(a.velocities, b.velocities)
-                and _same(a.angular_velocities, b.angular_velocities))
-    return a == b
+    """``a`` is ``b`` exactly, for plain values: the same type and the same ``repr`` (a float's
+    repr is its exact value, so -0.0 and 0.0 differ; dicts must also agree in order, else
+    they count as different: the safe side)."""
+    return a is b or (type(a) is type(b) and repr(a) == repr(b))
 
 
 def _mutable(v) -> bool:
     return isinstance(v, (list, dict, BodyState)) or (isinstance(v, tuple) and any(_mutable(x) for x in v))
+
+
+def _copier(v):
+    """How to copy the plain value ``v`` (and values shaped like it) so that the copy shares
+    nothing mutable with it: None (immutable), ``list`` (a list of immutables), or
+    :func:`_copy`."""
+    if not _mutable(v):
+        return None
+    if type(v) is list and not any(_mutable(x) for x in v):
+        return list
+    return _copy
 
 
 def _copy(v):
@@ -249,7 +249,7 @@ class _Kept:
                 if not plain or old is None or not old[0]:
                     self.usable = False  # an object replaced, or a new attribute: not looked into
                     continue
-                changed[k] = (old[1], v1, _mutable(v1))
+                changed[k] = (old[1], v1, _copier(v1))
             self.attrs.append(changed)
         self.struct = _changed_leaves(rig_run.compiled.run, before.struct, after.struct)
         diff = before.mj.view("u8") != after.mj.view("u8")
@@ -321,8 +321,8 @@ def _apply(kept: _Kept, rig_run, conts, mj) -> None:
     import mujoco
 
     for obj, changed in zip(conts, kept.attrs):
-        for k, (_v0, v1, mutable) in changed.items():
-            value = _copy(v1) if mutable else v1  # lists are changed in place later: each branch its own
+        for k, (_v0, v1, copier) in changed.items():
+            value = v1 if copier is None else copier(v1)  # lists are changed in place later: each branch its own
             if isinstance(obj, dict):
                 obj[k] = value
             else:
