@@ -71,19 +71,20 @@ def _issue_rows(sz, workers: int, dask_address, tmp: Path) -> list[list[str]]:
         for k, (ex_label, kw) in enumerate(executors):
             path = tmp / f"issue22-{int(verify)}-{k}.parquet"
             try:
-                t = time.perf_counter()
+                t, cpu = time.perf_counter(), time.process_time()
                 df = sweep("stokes-cradle", axes, engine="mujoco", preset="hmu_cs_tk", out=path, verify=verify,
                            progress=False, **kw)
-                wall = time.perf_counter() - t
+                wall, cpu = time.perf_counter() - t, time.process_time() - cpu
                 same = comparable(df).equals(comparable(ref)) if ref is not None else None
                 ref = df if ref is None else ref
                 rate = len(df) / wall
                 base = rate if base is None else base
                 rows.append([label + (" verified" if verify else " --no-verify"), ex_label, f"{len(df):,}",
-                             f"{int((df['status'] == 'ok').sum()):,}", f"{wall:.2f}", f"{rate:,.0f}",
-                             f"{rate / base:.2f}x", "ref" if same is None else ("yes" if same else "NO")])
+                             f"{int((df['status'] == 'ok').sum()):,}", f"{wall:.2f}",
+                             f"{cpu:.2f}" if kw.get("workers") == 1 or kw.get("executor") == "threads" else "-",
+                             f"{rate:,.0f}", f"{rate / base:.2f}x", "ref" if same is None else ("yes" if same else "NO")])
             except Exception as exc:  # noqa: BLE001 - a failed row never stops the bench
-                rows.append([label, ex_label, "ERROR", f"{type(exc).__name__}: {str(exc)[:60]}", "", "", "", ""])
+                rows.append([label, ex_label, "ERROR", f"{type(exc).__name__}: {str(exc)[:60]}", "", "", "", "", ""])
     return rows
 
 
@@ -136,8 +137,9 @@ def section_g(sz, out) -> None:
     from stokes_cradle.runners.bench.tables import print_table
 
     print_table(["map", "executor", "points", "ok", "wall s", "points/s", "vs in-process"], rows, out)
-    out("  issue 22's sweep: the rows of every executor compared with those of the first (every swing stepped):")
-    print_table(["map", "executor", "points", "ok", "wall s", "points/s", "vs first", "same rows"], issue, out)
+    out("  issue 22's sweep: the rows of every executor compared with those of the first (every swing stepped);")
+    out("  cpu s: this process's CPU time (in-process and threads; a loaded machine stretches the wall, not this)")
+    print_table(["map", "executor", "points", "ok", "wall s", "cpu s", "points/s", "vs first", "same rows"], issue, out)
     if start_s is not None:
         out(f"  Dask LocalCluster start-up ({workers} workers): {start_s:.2f} s, not in the Dask rows' wall time; "
             "the pool's start-up is in its rows")

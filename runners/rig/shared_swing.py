@@ -3,8 +3,8 @@ first film contact (issue 22 item 2; docs/sweeps.md, "shared swings").
 
 A Stokes's cradle run released at ``v_imp`` spends ~500 of its 550-2000 steps swinging
 the striker in towards the films: free flight, no pair engaged, no force of ours, a step
-chosen from the gaps alone.  Nothing in that swing reads the liquid's viscosity ``mu``, so
-the points of a sweep that differ only in ``mu`` take the same steps to the same state at
+chosen from the gaps alone.  Nothing in that swing depends on the liquid's viscosity
+``mu``, so the points of a sweep that differ only in ``mu`` take the same steps to the same state at
 the first iteration the compiled loop hands back to Python (the first film to be touched).
 With sharing on (:func:`sharing`, what a sweep task sets around its points) the first run
 of such a group is stepped in full and its state at that hand-back is kept; every other
@@ -32,8 +32,6 @@ import contextlib
 import contextvars
 import ctypes as C
 import enum
-import math
-from dataclasses import fields
 
 from stokes_cradle.runners.engines.stepper import BodyState
 
