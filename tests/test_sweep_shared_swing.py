@@ -129,3 +129,21 @@ def test_an_unstable_run_on_two_threads_says_what_it_says_alone():
     for t in threads:
         t.join()
     assert said == [alone] * 10
+
+
+def test_rig_tasks_group_the_points_that_share_a_swing():
+    """One task per release speed (its viscosities together), cut in pieces of
+    SWING_PIECE points (the last one the rest) so every worker gets several; one point a
+    task without sharing."""
+    from stokes_cradle.runners.api import sweep_plan
+    from stokes_cradle.runners.sweep.run import SWING_PIECE, plan_tasks
+
+    grid, settings, options = sweep_plan("stokes-cradle", {"v_imp": [0.6, 1.2, 1.8], "mu": "5:30:20"}, "mujoco",
+                                         "hmu_cs_tk", verify=False)
+    tasks = plan_tasks(grid, set(), settings=settings, run_options=options, workers=2)
+    assert sorted(i for t in tasks for i, _ in t["points"]) == list(range(60))
+    assert all(len({v["v_imp"] for _, v in t["points"]}) == 1 for t in tasks)
+    # 3 speeds x 20 viscosities in pieces of max(SWING_PIECE, ceil(60 / (4 x 2))) = 8
+    assert SWING_PIECE == 8 and [len(t["points"]) for t in tasks] == [8, 8, 4] * 3
+    alone = plan_tasks(grid, set(), settings=settings, run_options=options, workers=2, share_swing=False)
+    assert [len(t["points"]) for t in alone] == [1] * 60
