@@ -179,14 +179,23 @@ def max_release_speed(L, k, n, s, M, g) -> float:
     return _max_release_speed(float(L), float(k), int(n), float(s), float(M), float(g))
 
 
+def release_margin(L, k, n, s, M, g, v) -> float:
+    """The energy a release from phi_max = 90 deg has left at the bottom moving at ``v``
+    (J): M g h(d_b) - n k (d_b - L)^2 / 2 - M v^2 / 2, d_b the stretched length there
+    (module docstring).  It falls as v grows (the strings' pull exceeds M g at the bottom);
+    its root is :func:`max_release_speed`, so ``v`` is reachable from rest while it is
+    >= 0 (one evaluation, where the root takes ~55)."""
+    d_b = _moving_length(L, k, n, s, M, g, v)
+    e_b = d_b - L
+    return M * g * arm(d_b, s) - n * 0.5 * k * e_b * e_b - 0.5 * M * v * v
+
+
 @functools.lru_cache(maxsize=256)
 def _max_release_speed(L: float, k: float, n: int, s: float, M: float, g: float) -> float:
     """:func:`max_release_speed`, computed (the bisection on the bottom speed)."""
 
     def residual(v):
-        d_b = _moving_length(L, k, n, s, M, g, v)
-        e_b = d_b - L
-        return M * g * arm(d_b, s) - n * 0.5 * k * e_b * e_b - 0.5 * M * v * v
+        return release_margin(L, k, n, s, M, g, v)
 
     hi = 1.5 * math.sqrt(2.0 * g * L)
     for _ in range(60):
@@ -235,8 +244,8 @@ def check_release(spec: SceneSpec, n: int, s: float, R: float | None = None, M: 
     M = spec.sphere_mass if M is None else M
     v = spec.v_imp
     L, k = float(spec["string_length"]), float(spec["string_stiffness"])
-    v_max = max_release_speed(L, k, n, s, M, G)
-    if v > v_max:
+    if release_margin(L, k, n, s, M, G, v) < 0.0:  # beyond max_release_speed (its root: found for the message)
+        v_max = max_release_speed(L, k, n, s, M, G)
         lo = spec_range_low(spec, "v_imp")
         h = arm(stretched_length(L, k, n, s, M * G), s)
         raise ParameterError(

@@ -165,7 +165,7 @@ def test_remembered_geometry_gives_the_rig_it_computes():
         cold.append(rb.rig_from_spec(spec))
     warm = [rb.rig_from_spec(spec) for spec in reversed(specs)][::-1]
     assert warm == cold
-    assert rb._max_release_speed.cache_info().hits > 0
+    assert rb._moving_length.cache_info().hits > 0
     for L, k, M in ((1.0, 1200.0, 0.067), (0.4, 300.0, 0.12), (3.0, 5e4, 0.2)):
         assert rb.max_release_speed(L, k, 2, rb.PIVOT_HALF_SPACING, M, rb.G) == \
             rb._max_release_speed.__wrapped__(L, k, 2, rb.PIVOT_HALF_SPACING, M, rb.G)
