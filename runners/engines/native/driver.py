@@ -262,7 +262,7 @@ class CompiledLoop:
             while True:
                 t0 = perf_counter()
                 if self.backend == "mujoco":
-                    with loader.profiler_off():  # (the bindings' timer callback: ~40 % of a bare step)
+                    with loader.profiler_off():  # (the bindings' timer callback: a third or more of a bare step)
                         n = self.lib.cr_mj_advance(self._ref, 1 << 62)
                 else:
                     n = self._advance_pybullet()

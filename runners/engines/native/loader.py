@@ -211,7 +211,7 @@ def profiler_off():
     """MuJoCo's profiler off while the compiled loop steps (``mjcb_time`` NULL, put back
     after).  The Python bindings install a timer callback at import so that
     ``mjData.timer`` fills; MuJoCo then reads the clock at the start and end of every stage
-    of every step, which is about 40 % of a bare ``mj_step`` of the Stokes's cradle
+    of every step, which is 31-48 % of a bare ``mj_step`` of the Stokes's cradle
     (``cradle bench`` sections i and j print both floors).  No physics reads the timers:
     the answers are the same bit for bit; only the run's own ``mjData.timer`` stays empty.
     A callback set meanwhile (not ours: the GIL is held while the loop steps) is kept."""
