@@ -64,9 +64,10 @@ from stokes_cradle.runners.record import view_style as style
 from stokes_cradle.runners.record.live_viewer import DEFAULT_URL, FLUSH_TIMEOUT_S, check_viewer, spawn_viewer
 from stokes_cradle.runners.record.rerun_columns import PAIR_QUANTITIES, ColumnWriter
 from stokes_cradle.runners.record.rrd_files import (  # noqa: F401  (default_log_path: the public name)
-    check_log_folder, part_path, place_log, property_values, result_summary, default_log_path,
+    check_log_folder, part_path, place_log, property_values, result_summary, default_log_path, rig_record,
 )
 from stokes_cradle.runners.record.runlog import RunLog
+from stokes_cradle.runners.record.view_story import story_markdown
 from stokes_cradle.runners.json_clean import jsonable
 from stokes_cradle.scenes.film_model import model_record
 from stokes_cradle.scenes.params import ParameterError
@@ -76,18 +77,6 @@ APPLICATION_ID = "stokes-cradle"  #: prefix: a run's application id is stokes-cr
 
 def application_id(scene: str) -> str:
     return f"{APPLICATION_ID}-{scene}"
-
-#: time-series views of the blueprint: title -> quantities plotted together
-_PLOT_GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("gap, log10(h / 1 µm)", ("gap",)),
-    ("approach speed v_n (m/s)", ("v_n",)),
-    ("axis pressure, sign(p) log10(1 + |p| / 1 Pa)", ("pressure",)),
-    ("forces F_n, F_t, F_c (N)", ("F_n", "F_t", "F_c")),
-    ("beta (rad)", ("beta",)),
-    ("omega, xi (rad/s)", ("omega", "xi")),
-)
-
-
 
 
 class RerunLog(ColumnWriter, RunLog):
@@ -210,7 +199,7 @@ class RerunLog(ColumnWriter, RunLog):
         self._quat = None                # orientations after the last flushed step (N, 4)
         self._t_prev = 0.0               # and that step's time (s)
         self._last_ns: int | None = None  # the last sim_time stamp sent (ns)
-        self._all_events: list[tuple] = []  # (t, pair, kind) of every event (the blueprint's window)
+        self._all_events: list[tuple] = []  # (t, pair, kind, detail) of every event (the window, the story)
         self._contact_pos = None         # sphere centres at the first contact event
         self._marks_sent = False         # the orientation marks' static geometry
         self._labels_sent = False        # the sphere labels' static part
@@ -231,7 +220,7 @@ class RerunLog(ColumnWriter, RunLog):
             "interactions": list(getattr(spec, "interactions", ()) or ()),
             "params": jsonable(dict(getattr(spec, "values", {}) or {})),
             "model": jsonable(model_record(dict(getattr(spec, "values", {}) or {}))),
-            "rig": self._rig_record(rig),
+            "rig": rig_record(rig),
             "log": {"max_frames_per_s": self.max_frames_per_s, "chunk_steps": self.chunk_steps, "rerun_sdk": rr.__version__},
         }
         rec.log("run/spec", rr.TextDocument(json.dumps(info, indent=1), media_type=rr.MediaType.TEXT), static=True)
@@ -282,6 +271,12 @@ class RerunLog(ColumnWriter, RunLog):
         rec.log("/", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         if self._view_scale != 1.0:
             rec.log("rig", rr.Transform3D(scale=self._view_scale), static=True)
+        # the layout before any data: a viewer reads a file front to back and builds its
+        # own heuristic layout until a blueprint arrives, so one sent only at the end (as
+        # before) left a slow viewer -- a large log, software rendering, a live stream, a
+        # killed run's .part -- showing the wrong views; end() sends the final one (the
+        # collision window, the camera), which replaces this
+        rec.send_blueprint(self._blueprint(expected=True), make_active=True, make_default=True)
 
     def step(self, t: float, positions: Sequence, pairs: Mapping[str, Mapping[str, float]],
              spins: Sequence | None = None) -> None:
@@ -332,7 +327,7 @@ class RerunLog(ColumnWriter, RunLog):
         self._events.append((float(t), str(pair) if pair is not None else "", str(kind),
                              "" if detail is None else str(detail), at, dt))
         self._note_film(float(t), str(pair or ""), str(kind), "" if detail is None else str(detail), gap)
-        self._all_events.append((float(t), str(pair or ""), str(kind)))
+        self._all_events.append((float(t), str(pair or ""), str(kind), "" if detail is None else str(detail)))
         if self._contact_pos is None and kind in ("approach", "contact"):
             if self._pos:
                 self._contact_pos = self._pos[-1]
@@ -387,7 +382,8 @@ class RerunLog(ColumnWriter, RunLog):
             self.status = "complete" if complete else "incomplete"
             rec.log("run/result", rr.TextDocument(json.dumps(jsonable(record), indent=1),
                                                   media_type=rr.MediaType.TEXT), static=True)
-            rec.log("run/summary", rr.TextDocument(style.result_markdown(jsonable(record)),
+            story = story_markdown(self._all_events, self._t_contact)
+            rec.log("run/summary", rr.TextDocument(style.result_markdown(jsonable(record), story),
                                                    media_type=rr.MediaType.MARKDOWN), static=True)
             rec.send_property("result", rr.AnyValues(**property_values(result_summary(record))))
             self._send_run_property(self.status, record.get("reason"))
@@ -465,43 +461,41 @@ class RerunLog(ColumnWriter, RunLog):
         self._rec.send_property("run", self._rr.AnyValues(**values))
 
     # --------------------------------------------------------------- internals
-    @staticmethod
-    def _rig_record(rig: Any) -> dict | None:
-        if rig is None:
-            return None
-        return jsonable({
-            "name": getattr(rig, "name", None),
-            "spheres": [{"name": s.name, "radius": s.radius, "mass": s.mass, "position": s.position,
-                         "velocity": s.velocity} for s in getattr(rig, "spheres", ())],
-            "strings": [{"name": s.name, "sphere": s.sphere, "pivot": s.pivot, "length": s.length}
-                        for s in getattr(rig, "strings", ())],
-            "pairs": [list(p) for p in getattr(rig, "pairs", ())],
-            "gravity": getattr(rig, "gravity", None),
-            "meta": getattr(rig, "meta", None),
-        })
+    def _expected_series(self) -> tuple[set[tuple[str, str]], list[str]]:
+        """The (pair, quantity) series and sphere series a run of this scene will log, for
+        the blueprint sent before any data: the head-on quantities, and the tangential
+        ones for oblique scenes; the spheres' v_x (v_y and spin for oblique scenes)."""
+        qs = ("gap", "v_n", "pressure", "F_n") + (("F_t", "F_c", "beta", "omega", "xi") if self._planar_motion else ())
+        axes = ("v_x", "v_y", "spin") if self._planar_motion else ("v_x",)
+        n = len(self._radii or ())
+        return ({(p, q) for p in self._pair_names for q in qs},
+                [f"spheres/sphere_{b + 1}/{a}" for b in range(n) for a in axes])
 
-    def _blueprint(self):
+    def _blueprint(self, expected: bool = False):
         """Viewer layout (:func:`stokes_cradle.runners.record.view.blueprint`): 3-D contact
         and rig tabs with the event log on top, the pair time series below, all opening on
-        the collision window."""
-        from stokes_cradle.runners.record.view import blueprint, collision_window, contact_camera
+        the collision window; ``expected``: from the series the run will log (at its
+        start: no window or camera yet), else from those it logged."""
+        from stokes_cradle.runners.record.view import PLOT_GROUPS, blueprint, collision_window, contact_camera
 
-        pairs = self._pair_names or sorted({p for p, _ in self._seen})
-        present = {q for _, q in self._seen}
+        seen, sphere_series = self._expected_series() if expected else (self._seen, self._sphere_series)
+        pairs = self._pair_names or sorted({p for p, _ in seen})
+        present = {q for _, q in seen}
         plots = []
-        for title, quantities in _PLOT_GROUPS:
+        for title, quantities in PLOT_GROUPS:
             qs = [q for q in quantities if q in present]
             if qs:
                 title = title.replace("(N)", f"({self._force_unit[1]})")
                 plots.append((title, [f"+ /{self._display_entity(p, q) or f'pairs/{p}/{q}'}" for p in pairs
-                                      for q in qs if (p, q) in self._seen]))
-        for axis in ("v_x", "v_y", "spin"):
-            entities = [f"+ /{e}" for e in self._sphere_series if e.endswith("/" + axis)]
+                                      for q in qs if (p, q) in seen]))
+        # head-on scenes: no spin plot (|omega| is round-off there; the series stays in the log)
+        for axis in ("v_x", "v_y", "spin") if self._planar_motion else ("v_x",):
+            entities = [f"+ /{e}" for e in sphere_series if e.endswith("/" + axis)]
             if entities:
                 plots.append(({"spin": "sphere spin |omega| (rad/s)"}.get(axis, f"sphere velocity {axis} (m/s)"),
                               entities))
         for q in sorted(q for q in present if q not in PAIR_QUANTITIES):
-            plots.append((q, [f"+ /pairs/{p}/{q}" for p in pairs if (p, q) in self._seen]))
+            plots.append((q, [f"+ /pairs/{p}/{q}" for p in pairs if (p, q) in seen]))
         window = collision_window(self._all_events, self._span)
         camera = None
         radius = max(self._radii) if self._radii else self._radius_default
@@ -510,4 +504,5 @@ class RerunLog(ColumnWriter, RunLog):
             camera = contact_camera(np.asarray(self._contact_pos) * self._view_scale, radius * self._view_scale,
                                     scene.startswith("oblique"))
         unit = "m" if self._view_scale == 1.0 else f"{1.0 / self._view_scale:g} m"
-        return blueprint(plots, window, camera, getattr(self.spec, "scene", ""), unit, self._t_contact)
+        return blueprint(plots, window, camera, getattr(self.spec, "scene", ""), unit, self._t_contact,
+                         final=not expected)

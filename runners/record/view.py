@@ -13,12 +13,19 @@ The blueprint (:func:`blueprint`) opens on the collision, not on the swing befor
   logged with MinMax aggregation (``SeriesLines(aggregation_policy='MinMax')``, set in
   :mod:`stokes_cradle.runners.record.rerun_log`), so a one-step force spike or the
   minimum gap survives zooming out.  The viewer can still pan and zoom to the whole run.
+- **sent twice**: a layout before any data (the views the run will fill, on ``sim_time``;
+  :data:`START_LAYOUT`), because a viewer reads a file front to back and shows its own
+  heuristic layout until a blueprint arrives -- with the layout only at the end, a viewer
+  still loading a large log (software rendering, a busy machine), a live stream or a
+  killed run's ``.part`` showed Rerun's default views; and the final layout at the end
+  (the window, the camera below; :data:`FINAL_LAYOUT`), which replaces it.  Both are
+  ``make_active`` and ``make_default`` for the scene's application id (the viewer applies a
+  blueprint only to recordings of its own application id).
 - **time panel**: the ``sim_time`` timeline, the collision window as the time selection,
   looping over it, playback speed so that the window plays in about 10 s of wall time
-  (a 2 ms collision at 2e-4 x real time).  The blueprint of Rerun 0.41 cannot place the
-  time cursor (it starts where the viewer puts it, the start of the run in the web
-  viewer): click into the highlighted window of the time panel and press play to watch the
-  collision loop.
+  (a 2 ms collision at 2e-4 x real time), paused: the blueprint of Rerun 0.41 cannot place
+  the time cursor, the viewer opens it at the start of the active timeline, which is the
+  first contact on ``since_contact``; press play (space) to watch the collision loop.
 - **3-D**: two tabs.  ``contact`` looks at the first pair's contact point at first contact
   from about 4 sphere diameters away (side-on for head-on scenes, from above and in front
   for oblique scenes, whose doublet turns in the horizontal plane), so a 100 um bead fills
@@ -46,6 +53,17 @@ PLAYBACK_WALL_S = 10.0
 #: 3-D contact view: the eye's distance from the contact point in sphere radii
 EYE_RADII = 6.5
 MERIDIAN_POINTS = 33
+
+
+#: time-series views of the blueprint: title -> quantities plotted together
+PLOT_GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("gap, log10(h / 1 µm)", ("gap",)),
+    ("approach speed v_n (m/s)", ("v_n",)),
+    ("axis pressure, sign(p) log10(1 + |p| / 1 Pa)", ("pressure",)),
+    ("forces F_n, F_t, F_c (N)", ("F_n", "F_t", "F_c")),
+    ("beta (rad)", ("beta",)),
+    ("omega, xi (rad/s)", ("omega", "xi")),
+)
 
 
 def collision_window(events: Sequence[tuple], span: Sequence[float]) -> tuple[float, float] | None:
@@ -132,12 +150,34 @@ def _common_root(contents: Sequence[str]) -> str:
     return f"/{roots.pop()}" if len(roots) == 1 else "/"
 
 
-def blueprint(plots_spec, window, camera, scene_name: str, unit: str = "m", t_contact: float | None = None):
+def event_log_view(timeline: str):
+    """The event log: the time on ``timeline`` and the plain-words text only (no entity
+    path or log level columns, which say nothing here)."""
+    import rerun.blueprint as rrb
+    from rerun.blueprint.encodings import TextLogColumn, TextLogColumnKind, TimelineColumn
+
+    columns = rrb.archetypes.TextLogColumns(
+        timeline_columns=[TimelineColumn(timeline, visible=True)],
+        text_log_columns=[TextLogColumn(TextLogColumnKind.EntityPath, visible=False),
+                          TextLogColumn(TextLogColumnKind.LogLevel, visible=False),
+                          TextLogColumn(TextLogColumnKind.Body, visible=True)])
+    return rrb.TextLogView(origin="/events", name="events", columns=columns)
+
+
+#: the name of the layout's root container: the final layout (sent when the run ends) and
+#: the one sent before any data (replaced by the final one); a log holds both
+FINAL_LAYOUT = "stokes-cradle view"
+START_LAYOUT = "stokes-cradle view at the run's start (the final one replaces it)"
+
+
+def blueprint(plots_spec, window, camera, scene_name: str, unit: str = "m", t_contact: float | None = None,
+              final: bool = True):
     """The viewer layout (module docstring).  ``plots_spec``: [(title, [entity paths])];
     ``window``: (t_lo, t_hi) s or None; ``camera``: (eye, target) or None, in the 3-D
     views' unit ``unit`` (``m``, or e.g. ``0.0001 m`` for magnified tiny spheres);
     ``t_contact``: the first contact (s): the views then run on the ``since_contact``
-    timeline (time from that contact, which starts there, so the cursor opens on it)."""
+    timeline (time from that contact, which starts there, so the cursor opens on it).  ``final``: the
+    layout of a finished log (else the one sent before any data, :data:`START_LAYOUT`)."""
     import rerun.blueprint as rrb
 
     timeline = "sim_time"
@@ -164,15 +204,21 @@ def blueprint(plots_spec, window, camera, scene_name: str, unit: str = "m", t_co
     top = rrb.Horizontal(
         rrb.Tabs(contact, whole, active_tab=0),
         rrb.Vertical(
-            rrb.TextLogView(origin="/events", name="events"),
-            rrb.Tabs(rrb.TextDocumentView(origin="/run/summary", name="result"),
+            rrb.Tabs(rrb.TextDocumentView(origin="/run/summary", name="what happened, result"),
                      rrb.TextDocumentView(origin="/run/parameters", name="parameters"),
                      rrb.TextDocumentView(origin="/run/result", name="result (JSON)")),
+            event_log_view(timeline),
+            row_shares=[3, 2],
         ),
         column_shares=[3, 2],
     )
-    layout = rrb.Vertical(top, rrb.Grid(*plots), row_shares=[1, 1]) if plots else top
-    panel = {"timeline": timeline}
+    # three plots a row: each wide enough for the time axis to carry several tick labels
+    name = FINAL_LAYOUT if final else START_LAYOUT
+    layout = (rrb.Vertical(top, rrb.Grid(*plots, grid_columns=min(3, len(plots))), row_shares=[1, 1], name=name)
+              if plots else rrb.Vertical(top, name=name))
+    # paused: the cursor stays where the viewer opens it, at the start of since_contact
+    # (the first contact); press play to loop over the collision window
+    panel = {"timeline": timeline, "play_state": "paused"}
     if window is not None and window[1] > window[0]:
         lo_ns, hi_ns = int(round(window[0] * 1e9)), int(round(window[1] * 1e9))
         panel.update(time_selection=rrb.components.AbsoluteTimeRange(lo_ns, hi_ns), loop_mode="selection",
