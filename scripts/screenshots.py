@@ -55,10 +55,9 @@ SWEEP = ("wet-pair", "mujoco", {"St": [0.5, 2.0, 8.0]}, {"preset": "fig6.2"})
 WIDTH, HEIGHT = 1600, 1000
 #: the top bar's button that opens the left (recordings and blueprint) panel (px)
 LEFT_PANEL_BUTTON = (1519, 17)
-#: the time panel's track of the root entity (px, at WIDTH x HEIGHT; its ends are the
-#: timeline's ends): a click there moves the time cursor (a click on the ruler above it
-#: would set the time selection instead)
-TRACK_Y, TRACK_X0, TRACK_X1 = 819, 201, 1569
+#: the colour of the time panel's ruler over the time selection (the collision window,
+#: which is the whole since_contact timeline): where the time track is found on the page
+RULER_RGB = (128, 173, 237)
 WAIT_MS = int(os.environ.get('SCREENSHOT_WAIT_MS', '20000'))  #: the least wait after opening a log (ms)
 MAX_WAIT_S = 240  #: the most (s): software WebGL on a busy machine is slow
 STILL_S = 6  #: two captures this far apart (s) that are the same: the view has settled
@@ -160,6 +159,28 @@ def _settle(page) -> float:
     return time.time() - start
 
 
+def _time_track(page) -> tuple[int, int, int]:
+    """(y, x0, x1) px of the time panel's track just under its ruler (found by the
+    ruler's colour, :data:`RULER_RGB`; its ends are the timeline's ends): a click there
+    moves the time cursor, one on the ruler would set the time selection instead."""
+    import base64
+    import io
+
+    from PIL import Image
+
+    cdp = page.context.new_cdp_session(page)
+    shot = base64.b64decode(cdp.send("Page.captureScreenshot", {"format": "png"})["data"])
+    cdp.detach()
+    im = Image.open(io.BytesIO(shot)).convert("RGB")
+    near = lambda p: all(abs(a - b) <= 8 for a, b in zip(p, RULER_RGB))  # noqa: E731
+    rows = [y for y in range(im.height // 2, im.height) if near(im.getpixel((im.width // 2, y)))]
+    if not rows:
+        raise RuntimeError("the time panel's ruler was not found on the page")
+    ruler = max(rows)
+    xs = [x for x in range(im.width) if near(im.getpixel((x, ruler)))]
+    return ruler + 14, min(xs), max(xs)
+
+
 def _open(page, web_port: int, files: _FileServer, rrd: Path) -> float:
     """Open the log in a fresh page of the viewer (no state kept from the previous log);
     the seconds it took to settle."""
@@ -181,7 +202,8 @@ def shoot(scene: str, out_dir: Path, tmp: Path, page, web_port: int, files: _Fil
     for name, fraction in shots:  # in time order: the late shots move the cursor on
         where = "as opened (first contact)"
         if fraction is not None:
-            page.mouse.click(TRACK_X0 + fraction * (TRACK_X1 - TRACK_X0), TRACK_Y)
+            y, x0, x1 = _time_track(page)
+            page.mouse.click(x0 + fraction * (x1 - x0), y)
             waited = _settle(page)
             where = f"cursor at {fraction:.0%} of first contact..end"
         png = out_dir / f"{name}.png"
