@@ -249,9 +249,16 @@ class _Kept:
                     continue
                 changed[k] = (old[1], v1, _copier(v1))
             self.attrs.append(changed)
-        self.struct = _changed_leaves(rig_run.compiled.run, before.struct, after.struct)
-        diff = before.mj.view("u8") != after.mj.view("u8")
-        self.mj = [(int(i), before.mj[i:i + 1].tobytes(), float(after.mj[i])) for i in diff.nonzero()[0]]
+        import numpy as np
+
+        leaves = _changed_leaves(rig_run.compiled.run, before.struct, after.struct)
+        # the changed struct bytes as one index array, their bytes before and after
+        self.struct_at = np.array([o + b for o, n, _b, _a in leaves for b in range(n)], dtype=np.intp)
+        self.struct_before = np.frombuffer(before.struct, dtype=np.uint8)[self.struct_at].copy()
+        self.struct_after = np.frombuffer(after.struct, dtype=np.uint8)[self.struct_at].copy()
+        self.mj_at = (before.mj.view("u8") != after.mj.view("u8")).nonzero()[0]
+        self.mj_before = before.mj[self.mj_at].copy()
+        self.mj_after = after.mj[self.mj_at].copy()
         self.timestep = (before.timestep, after.timestep)
         self.steps = rig_run.steps
 
@@ -295,23 +302,27 @@ def _fits(kept: _Kept, rig_run, conts):
     in the kept run, else None."""
     if len(conts) != len(kept.attrs) or kept.steps >= rig_run.max_steps:
         return None
+    missing = object()
     for obj, changed in zip(conts, kept.attrs):
-        now = _attrs(obj)
+        get = obj.get if isinstance(obj, dict) else (lambda k, d, o=obj: getattr(o, k, d))
         for k, (v0, _v1, _m) in changed.items():
-            if k not in now or not _same(now[k], v0):
+            if not _same(get(k, missing), v0):
                 return None
-    run = rig_run.compiled.run
-    raw = C.string_at(C.addressof(run), C.sizeof(run))
-    for o, n, b0, _a in kept.struct:
-        if raw[o:o + n] != b0:
-            return None
+    if not (_struct_bytes(rig_run.compiled.run)[kept.struct_at] == kept.struct_before).all():
+        return None
     mj = _mj_state(rig_run.stepper)
-    for i, b0, _a in kept.mj:
-        if mj[i:i + 1].tobytes() != b0:
-            return None
+    if mj[kept.mj_at].tobytes() != kept.mj_before.tobytes():
+        return None
     if float(rig_run.stepper.model.opt.timestep) != kept.timestep[0]:
         return None
     return mj
+
+
+def _struct_bytes(struct):
+    """A writable uint8 view of a ctypes struct's memory."""
+    import numpy as np
+
+    return np.frombuffer((C.c_char * C.sizeof(struct)).from_address(C.addressof(struct)), dtype=np.uint8)
 
 
 def _apply(kept: _Kept, rig_run, conts, mj) -> None:
@@ -325,12 +336,8 @@ def _apply(kept: _Kept, rig_run, conts, mj) -> None:
                 obj[k] = value
             else:
                 setattr(obj, k, value)
-    run = rig_run.compiled.run
-    base = C.addressof(run)
-    for o, n, _b, a in kept.struct:
-        C.memmove(base + o, a, n)
-    for i, _b, a in kept.mj:
-        mj[i] = a
+    _struct_bytes(rig_run.compiled.run)[kept.struct_at] = kept.struct_after
+    mj[kept.mj_at] = kept.mj_after
     st = rig_run.stepper
     mujoco.mj_setState(st.model, st.data, mj, mujoco.mjtState.mjSTATE_INTEGRATION)
     st.model.opt.timestep = kept.timestep[1]
