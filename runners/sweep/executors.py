@@ -1,4 +1,4 @@
-"""Where a sweep's tasks run: in this process, a local process pool, or a Dask cluster.
+"""Where a sweep's tasks run: in this process, on its threads, a local process pool, or a Dask cluster.
 
 Every executor takes the same tasks (:mod:`stokes_cradle.runners.sweep.tasks`) and yields
 ``(task, rows)`` as tasks finish, in any order; a task whose worker died yields
@@ -9,6 +9,8 @@ Every executor takes the same tasks (:mod:`stokes_cradle.runners.sweep.tasks`) a
   (``concurrent.futures.ProcessPoolExecutor``, forkserver start with the run path
   preloaded); each worker imports the engines once (:func:`tasks.warm_up`) and then runs
   task after task, so no point pays for imports; at most 2 N tasks are in flight;
+- :class:`ThreadExecutor`: ``--executor threads``, N threads of this process (the
+  compiled MuJoCo loop releases the GIL while it steps);
 - :class:`DaskExecutor`: ``--dask ADDRESS`` (a running scheduler, e.g. one started by
   dask-jobqueue on Slurm or PBS) or ``--dask local``: a ``distributed.LocalCluster`` of N
   single-threaded worker processes whose scheduler, workers and dashboard listen on
@@ -50,9 +52,10 @@ class InlineExecutor:
 
 
 class ThreadExecutor:
-    """Tasks on ``workers`` threads of this process: no start-up, no pickling; as fast as
-    the parts of a run that leave Python (the compiled loop holds the GIL: see
-    docs/sweeps.md for what this buys on the sweeps measured)."""
+    """Tasks on ``workers`` threads of this process: no start-up, no pickling.  Only the
+    compiled MuJoCo loop steps with the GIL released, so the threads overlap that part of
+    a run and take turns on the rest (events, set-up): on the 2-core machine slower than
+    the pool (docs/benchmarks.md, section g); there for where processes do not fit."""
 
     name = "threads"
 
