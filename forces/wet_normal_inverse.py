@@ -20,8 +20,8 @@ h is convex in x for every v0 (forces/wet_normal.py), so each sublevel set {G <=
 one interval: G falls to one minimum G(x*) and rises again up to x0.  Hence, per speed:
 rebound at first film contact where v0 >= G(x0); no rebound gap where v0 < G(x*); else the
 gap met first on approach (the largest root of h) is the root of G(x) = v0 on the rising
-branch [x*, x0].  x* and a table of G on that branch (in t = ln x) are made once per call
-(scalars); each speed then costs a table look-up and two Newton steps on G(e^t) = v0
+branch [x*, x0].  x* and a table of G on that branch (in t = ln x) are made once per pair
+(scalars, kept for the next call); each speed then costs a table look-up and one or two Newton steps on h = 0
 inside its table cell (the cell brackets the root: a step that would leave it bisects),
 with the rare speeds whose second step is not yet at round-off (near x*, where G' -> 0)
 iterated on alone.  The roots agree with the per-speed Newton of the general path to
@@ -35,8 +35,11 @@ import math
 import numpy as np
 
 #: table nodes in ln x on the rising branch [x*, x0]: the linear look-up is then within
-#: ~1e-6 in ln x, and two Newton steps reach round-off (error ~ c d^4)
-NODES = 2048
+#: ~1e-8 of the root (median 5e-9 on the default pair), and one Newton step reaches
+#: round-off (error ~ c d^2)
+NODES = 16384
+#: a first Newton step larger than this (relative) takes a second (~20 % of the speeds)
+ONE_STEP = 1e-9
 #: a second Newton step larger than this (relative) sends the speed to the iterated finish
 SETTLED_STEP = 1e-9
 #: 1 - x/X of the extra table nodes near the film's edge X for the exact glass transition
@@ -162,9 +165,10 @@ class InverseCriterion:
     def gaps(self, v0: np.ndarray) -> np.ndarray:
         """The gap x (m) at which each speed of ``v0`` first meets the criterion on
         approach: x0 where v0 >= G(x0), NaN where v0 < min G, else the root of G = v0 on
-        the rising branch: a look-up in the table, then two safeguarded Newton steps on the
-        convex h/B_0 inside the table cell that brackets the root, the speeds whose second
-        step is not yet at round-off iterated on alone (module docstring)."""
+        the rising branch: a look-up in the table, then a safeguarded Newton step on the
+        convex h/B_0 inside the table cell that brackets the root, a second for the speeds
+        whose first step was larger than :data:`ONE_STEP`, and the speeds whose second step
+        is not yet at round-off iterated on alone (module docstring)."""
         G = self.G
         root = np.full(v0.size, np.nan)
         at_x0 = v0 >= self.g_x0
@@ -183,12 +187,14 @@ class InverseCriterion:
         # the first cell starts at the minimum, where G - G* ~ (x - x*)^2: interpolate its root
         w = np.where(k == 1, np.sqrt(w), w)
         x = lo + w * (hi - lo)
-        step = None
-        for _ in range(2):
-            x, step, lo, hi = _newton(G, v, x, lo, hi)
-        late = np.flatnonzero(np.abs(step) > SETTLED_STEP * x)
-        if late.size:
-            x[late] = _finish(G, v[late], x[late], lo[late], hi[late], step[late])
+        x, step, lo, hi = _newton(G, v, x, lo, hi)
+        more = np.flatnonzero(np.abs(step) > ONE_STEP * x)  # the rest is at round-off: error ~ c step^2
+        if more.size:
+            xm, sm, lm, hm = _newton(G, v[more], x[more], lo[more], hi[more])
+            late = np.flatnonzero(np.abs(sm) > SETTLED_STEP * xm)
+            if late.size:
+                xm[late] = _finish(G, v[more[late]], xm[late], lm[late], hm[late], sm[late])
+            x[more] = xm
         root[todo] = x
         return root
 

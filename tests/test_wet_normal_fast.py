@@ -101,26 +101,28 @@ def test_newton_minimum_is_the_root_of_h_prime():
 # of a threshold speed G(x) that does not depend on v0 (forces/wet_normal_inverse.py).  That
 # path and the per-speed Newton (taken when m is given per speed) solve the same equation
 # h(x) = 0 to round-off, so they differ only by the round-off of h amplified by the root's
-# conditioning: measured, x_rebound within 3e-14 relative and e_w within 2e-15 absolute on
-# the cases below at St 0.05-500 (and 8e-14 on the Fig. 6.3 beads), both paths within 3e-14
-# of an 80-bit Newton on the worst points.  Tolerances: 1e-13 relative on the gaps and
-# speeds, 1e-13 absolute on e_w (e_w <= 1).  At a tangency (a speed where the rebound first
-# becomes possible at the minimum of G: a double root, infinitely sensitive to v0) the two
-# can differ more; the random sets below allow 1e-12 there (measured worst 3e-13 over 300
-# random sets).
+# conditioning: v_n = v0 - K I(x) is a difference of terms of size v0, so the root is
+# defined to ~eps St relative (1e-13 at St 500).  Measured on the cases below at St 0.05-500
+# (2e5 speeds): x_rebound within 8e-14 relative, e_w within 1.3e-15 absolute but on the
+# Fig. 6.3 beads at St 0.1455, where the rebound first becomes possible at the minimum of G
+# (a tangency: a double root, infinitely sensitive to v0): 1.2e-13 there, both paths within
+# 1e-13 of an 80-bit Newton (9e-14 and 7e-14).  Tolerances: (2e-13 + 1e-15 St) relative on
+# the gaps and absolute on v_reb/v0, u_f/v0 and e_w (e_w <= 1); the random sets below allow
+# 1e-12 (measured worst 3e-13 over 300 random sets, at a tangency).
 
-def _inverse_vs_per_speed(p, v, rtol, e_atol):
+def _inverse_vs_per_speed(p, v, tol):
     fast = wn.wet_normal_collision(v, **p)
     general = wn.wet_normal_collision(v, **dict(p, m=np.full(v.size, p["m"])))
+    bound = tol + 1e-15 * fast.St  # the root's conditioning, eps St (comment above)
     for field in ("bounce", "criterion", "stuck_on_approach"):
         assert np.array_equal(getattr(fast, field), getattr(general, field)), field
-    for field in ("x_rebound", "v_rebound"):
+    for field, scale in (("x_rebound", np.abs(general.x_rebound)), ("v_rebound", v)):  # v_reb: of v0
         a, b = getattr(fast, field), getattr(general, field)
         assert np.array_equal(np.isnan(a), np.isnan(b)), field
         ok = ~np.isnan(a)
-        np.testing.assert_allclose(a[ok], b[ok], rtol=rtol, atol=0.0, err_msg=field)
-    np.testing.assert_allclose(fast.e_w, general.e_w, rtol=0.0, atol=e_atol)
-    np.testing.assert_allclose(fast.u_f / v, general.u_f / v, rtol=0.0, atol=e_atol)
+        assert np.all(np.abs(a[ok] - b[ok]) <= bound[ok] * scale[ok]), field
+    assert np.all(np.abs(fast.e_w - general.e_w) <= bound)
+    assert np.all(np.abs(fast.u_f - general.u_f) <= bound * v)
     return fast
 
 
@@ -130,8 +132,8 @@ def test_one_mass_inverse_equals_the_per_speed_newton(name):
     film contact at the fast end), shuffled: the inverse path against today's per-speed path."""
     p = _cases()[name]
     K = velocity_change_scale(p["mu"], p["a"], p["m"])
-    v = np.random.default_rng(5).permutation(K * np.geomspace(0.05, 500.0, 20_000))
-    fast = _inverse_vs_per_speed(p, v, rtol=1e-13, e_atol=1e-13)
+    v = np.random.default_rng(5).permutation(K * np.geomspace(0.05, 500.0, 200_000))
+    fast = _inverse_vs_per_speed(p, v, tol=2e-13)
     assert fast.bounce.any() and (~fast.bounce).any()
     assert wn.inverse_criteria(wn._prepare(v, **p)[3]) is not None  # the inverse path was taken
 
@@ -155,7 +157,7 @@ def test_one_mass_inverse_on_random_pairs():
             p.update(E=10 ** rng.uniform(9, 11.5), nu=0.3)
         K = velocity_change_scale(p["mu"], p["a"], p["m"])
         v = K * 10 ** rng.uniform(-2, 3, 3000)
-        _inverse_vs_per_speed(p, v, rtol=1e-12, e_atol=1e-12)
+        _inverse_vs_per_speed(p, v, tol=1e-12)
 
 
 def test_several_masses_keep_the_per_speed_newton():

@@ -7,7 +7,10 @@ restitution, 1 % in theta_R), each against a tight reference computed here (the 
 refined 2**6, unverified; 2**5 with ``--quick``).  Printed: outcome, steps and wall time
 of each, the true velocity error (max over spheres and components / v_imp) and, for
 oblique pairs, the theta_R error; the verified run's estimate and level; and the wall
-ratio verified/default (the overhead of the estimate).  Measured, never asserted.
+ratio verified/default (the overhead of the estimate).  A second table
+(:mod:`stokes_cradle.runners.bench.accuracy_split`) splits the twin's difference into the
+swing's and the event windows' parts (why a prefix-sharing twin would not estimate the same
+error, docs/accuracy.md).  Measured, never asserted.
 """
 from __future__ import annotations
 
@@ -73,3 +76,7 @@ def section_h(sz, out) -> None:
 
     print_table(["point", "default", "steps", "wall", "err", "dth", "verified", "steps", "wall", "err / est",
             "dth / est", "ratio"], rows, out)
+    from stokes_cradle.runners.bench.accuracy_split import twin_split
+
+    lead = ("hmu_cs_tk 1.0 m/s mu 10", "stokes-cradle", "hmu_cs_tk", {"v_imp": 1.0, "mu": 10.0})
+    twin_split(points if sz.smoke else points + (lead,), 1 if sz.smoke else 3, out, print_table)
