@@ -57,6 +57,8 @@ from stokes_cradle.forces.errors import ParameterError
 #: criterion codes returned in :attr:`WetNormalOutcome.criterion`
 CRITERIA = ("none", "glass_transition", "elastohydrodynamic", "roughness")
 NONE, GLASS, ELASTO, ROUGH = range(4)
+_CRITERIA_OBJECTS = np.asarray(CRITERIA, dtype=object)
+_OUTCOME_WORDS = np.asarray(("stick", "bounce"))
 
 _BISECT_MIN = 36  # reference finder: bisection steps in ln x for the minimum, 27.6 / 2^36 = 4e-10
 _NEWTON = 80  # Newton cap for the root: quadratic convergence in ~5-8 steps, linear (halving) at a double root
@@ -65,6 +67,9 @@ _MIN_TOL = 1e-12  # convergence of the minimum in ln x (the bisection reached 4e
 #: points per pass of the closed form: a pass makes ~40 temporary arrays, which at 4096
 #: points (32 KiB each) stay in the cache; whole 1e6-point arrays did not (issue 12: 2.4-3.9x)
 CHUNK = 4096
+#: the same for the one-mass inverse path (forces/wet_normal_inverse.py), whose passes make
+#: fewer temporaries
+INVERSE_CHUNK = 8192
 
 
 @dataclass
@@ -91,11 +96,11 @@ class WetNormalOutcome:
     @property
     def outcome(self) -> np.ndarray:
         """'bounce' / 'stick' per speed."""
-        return np.where(self.bounce, "bounce", "stick")
+        return _OUTCOME_WORDS.take(np.asarray(self.bounce).astype(np.int8))
 
     @property
     def criterion_name(self) -> np.ndarray:
-        return np.asarray(CRITERIA, dtype=object)[self.criterion]
+        return _CRITERIA_OBJECTS.take(self.criterion)
 
 
 def _check(name, value, lo, unit, allow_inf=False):
@@ -250,13 +255,14 @@ def wet_normal_collision(
                                    outbound=outbound, p_atm=p_atm, p_cav=p_cav)
     n = v0f.size
     cfg["inverse"] = inverse_criteria(cfg)
-    if n <= CHUNK:
+    chunk = CHUNK if cfg["inverse"] is None else INVERSE_CHUNK
+    if n <= chunk:
         parts = _solve(v0f, Kf, cfg, bisect=False)
     else:
         parts = tuple(np.empty(n, dtype=dt) for dt in (float, int, float, float))
-        for s in range(0, n, CHUNK):
-            for whole, piece in zip(parts, _solve(v0f[s:s + CHUNK], Kf[s:s + CHUNK], cfg, bisect=False)):
-                whole[s:s + CHUNK] = piece
+        for s in range(0, n, chunk):
+            for whole, piece in zip(parts, _solve(v0f[s:s + chunk], Kf[s:s + chunk], cfg, bisect=False)):
+                whole[s:s + chunk] = piece
     return _outcome(v0f, Kf, shape, *parts)
 
 
