@@ -165,3 +165,25 @@ def test_several_masses_keep_the_per_speed_newton():
     p = _cases()["fig6.2 (x_gt exact + x_r)"]
     v = np.array([0.1, 0.2])
     assert wn.inverse_criteria(wn._prepare(v, **dict(p, m=np.array([p["m"], 2 * p["m"]])))[3]) is None
+
+
+@pytest.mark.parametrize("name", list(_cases()))
+def test_one_mass_inverse_at_the_edges(name):
+    """St from 1e-6 to 1e6 (far stick, rebound at first film contact) and within 1e-6 of St*:
+    the discrete outputs are equal everywhere; the values within the bound above except
+    within 1e-5 of St*, where on the Fig. 6.3 beads St* is a tangency (the rebound first
+    possible at the minimum of G, e_w jumping from 0 to 0.17): there the double root is
+    defined only to ~1e-11 (an 80-bit Newton: the inverse path 8e-12 from it, the per-speed
+    path 4e-11), so the gaps are compared to 1e-10 relative."""
+    p = _cases()[name]
+    K = velocity_change_scale(p["mu"], p["a"], p["m"])
+    st_star = wn.critical_stokes(**p)
+    near = st_star * (1.0 + np.linspace(-1e-6, 1e-6, 201))
+    far = np.geomspace(1e-6, 1e6, 2001)
+    far = far[np.abs(far / st_star - 1.0) > 1e-5]
+    _inverse_vs_per_speed(p, K * far, tol=2e-13)
+    fast = wn.wet_normal_collision(K * near, **p)
+    general = wn.wet_normal_collision(K * near, **dict(p, m=np.full(near.size, p["m"])))
+    assert np.array_equal(fast.bounce, general.bounce) and np.array_equal(fast.criterion, general.criterion)
+    ok = np.isfinite(general.x_rebound)
+    np.testing.assert_allclose(fast.x_rebound[ok], general.x_rebound[ok], rtol=1e-10, atol=0.0)
