@@ -112,7 +112,8 @@ def _load(scene, preset, values):
 # ------------------------------------------------------------------ running
 def run(scene: str, engine: str = "theory", preset: str | None = None, *, dt_policy: str | None = None,
         dt: float | None = None, numerics: Mapping[str, Any] | None = None, log=None, tol=None,
-        verify: bool = True, budget=None, kernel: str | None = None, **values: Any) -> RunResult:
+        verify: bool = True, budget=None, kernel: str | None = None, twin_thread: bool = False,
+        **values: Any) -> RunResult:
     """Run ``scene`` on ``engine`` (one of :data:`ENGINES`), from its defaults, then
     ``preset``, then the parameter ``values`` (SI; see :func:`params`): the same defaults,
     numbers and checks as ``cradle run SCENE --engine ENGINE --preset P --set NAME=VALUE``.
@@ -124,8 +125,10 @@ def run(scene: str, engine: str = "theory", preset: str | None = None, *, dt_pol
     :func:`stokes_cradle.runners.run_spec.execute`;
     ``r.accuracy`` holds the estimate, ``r.accuracy['converged']`` whether it met ``tol``).
     ``kernel`` 'python' | 'compiled': who takes a rig run's steps (default compiled where
-    it is built).  Inputs the run does not use are reported with
-    :func:`warnings.warn`.
+    it is built).  ``twin_thread``: a verified rig run steps its refined twin on a second
+    thread while the default level runs (the same results bit for bit; less wall time only
+    with a core to spare, docs/accuracy.md).  Inputs the run
+    does not use are reported with :func:`warnings.warn`.
 
     ``scene`` may be a scene file (str or Path, docs/scene-files.md): its preset,
     parameters and ``[numerics]`` apply, then ``values`` (dotted keys allowed:
@@ -150,7 +153,8 @@ def run(scene: str, engine: str = "theory", preset: str | None = None, *, dt_pol
 
         log = RerunLog(Path(log))
     attach_scene_file(log, spec, sf, given, engine)  # a described rig is logged as its body list
-    return execute(spec, engine, settings, log, tol=tol, verify=verify, budget=budget, kernel=kernel)
+    return execute(spec, engine, settings, log, tol=tol, verify=verify, budget=budget, kernel=kernel,
+                   twin_thread=twin_thread)
 
 
 # ------------------------------------------------------------------ the theory, vectorised

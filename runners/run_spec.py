@@ -8,6 +8,7 @@ Also here: the notes on inputs a run does not use (said, never silently dropped)
 """
 from __future__ import annotations
 
+import threading
 import time
 import warnings
 from typing import Any, Mapping
@@ -19,7 +20,7 @@ from stokes_cradle.scenes.params import shown
 
 
 def execute(spec, engine: str = "theory", settings=None, log=None, *, tol=None, verify: bool = True,
-            budget=None, kernel: str | None = None) -> RunResult:
+            budget=None, kernel: str | None = None, twin_thread: bool = False) -> RunResult:
     """Run a resolved scene ``spec`` on ``engine`` with numerical ``settings`` (rig engines
     only) and an optional log (:class:`stokes_cradle.runners.record.rerun_log.RerunLog`);
     returns the :class:`RunResult`, its numbers (St, Ca, Re, Ce) and its ``accuracy``
@@ -39,7 +40,10 @@ def execute(spec, engine: str = "theory", settings=None, log=None, *, tol=None, 
     runs once at ``settings`` (sweeps) and says the error was not estimated.  ``kernel``
     (rig engines): 'python' or 'compiled' (default: compiled where it is built; the same
     steps and results either way, docs/compiled-loop.md); ``result.extra['kernel']`` says
-    which ran and why."""
+    which ran and why.  ``twin_thread`` (verified rig runs without a log file): the refined
+    twin steps on a second thread while the default level runs, the same results in less
+    wall time where a core is free (:mod:`stokes_cradle.runners.rig.twin_thread`; off by
+    default: sweeps keep their own threads)."""
     if kernel is not None and kernel not in KERNELS:
         raise ParameterError(f"parameter kernel={kernel!r} is not allowed: expected one of {', '.join(KERNELS)}")
     from stokes_cradle.runners.rig.accuracy_options import parse_budget, parse_tolerance
@@ -53,7 +57,7 @@ def execute(spec, engine: str = "theory", settings=None, log=None, *, tol=None, 
     if engine not in ENGINES:
         raise UsageError(f"unknown engine {shown(engine)!r}; known: {', '.join(ENGINES)}")
     try:
-        return _rig_run(spec, engine, settings, log, verify, tolerance, spend, kernel)
+        return _rig_run(spec, engine, settings, log, verify, tolerance, spend, kernel, twin_thread)
     except BaseException:  # also before the loop's own guard (building the world): finalise the log
         if log is not None and hasattr(log, "close"):
             log.close()
@@ -85,7 +89,7 @@ def _theory_run(spec, log) -> RunResult:
     return result
 
 
-def _rig_run(spec, engine: str, settings, log, verify: bool, tolerance, spend, kernel) -> RunResult:
+def _rig_run(spec, engine: str, settings, log, verify: bool, tolerance, spend, kernel, twin_thread=False) -> RunResult:
     """A rig engine's run of ``spec``: once (native baselines, ``verify=False``), or verified
     (:func:`stokes_cradle.runners.rig.accuracy.verified_run` over refined levels of one rig
     geometry), the reported level then run again with the log attached."""
@@ -101,13 +105,16 @@ def _rig_run(spec, engine: str, settings, log, verify: bool, tolerance, spend, k
     file_log = log if log is not None and getattr(log, "path", None) is not None and \
         hasattr(log, "for_level") else None
 
-    def level(s, log=None):
-        if not rig:
-            from stokes_cradle.runners.rig.run_loop import check_rig_spec
-            from stokes_cradle.scenes.rig_builder import rig_from_spec
+    building = threading.Lock()  # the twin's thread and this one ask for the rig at once
 
-            check_rig_spec(spec)  # what run_rig refuses before building anything, refused first here too
-            rig.append(rig_from_spec(spec))
+    def level(s, log=None):
+        with building:
+            if not rig:
+                from stokes_cradle.runners.rig.run_loop import check_rig_spec
+                from stokes_cradle.scenes.rig_builder import rig_from_spec
+
+                check_rig_spec(spec)  # what run_rig refuses before building anything, refused first here too
+                rig.append(rig_from_spec(spec))
         if log is None and file_log is not None:
             # an interrupted check leaves this level's log, readable, saying where it stopped
             log = file_log.for_level(len(level_logs), level_logs[-1].path if level_logs else None)
@@ -120,7 +127,8 @@ def _rig_run(spec, engine: str, settings, log, verify: bool, tolerance, spend, k
         return run_rig(spec, engine, settings=s, log=log, kernel=kernel, rig=rig[0])
 
     try:
-        result = acc.verified_run(spec, level, settings, tolerance, spend)
+        result = acc.verified_run(spec, level, settings, tolerance, spend,
+                                  twin_thread=twin_thread and file_log is None)
     except RunUnstable:
         if log is not None:
             if level_logs:

@@ -60,8 +60,11 @@ def section_h(sz, out) -> None:
             t = time.perf_counter()
             v = execute(spec, "mujoco")
             w_v = time.perf_counter() - t
+            t = time.perf_counter()
+            execute(spec, "mujoco", twin_thread=True)  # the same runs, the twin on a second thread
+            w_p = time.perf_counter() - t
         except Exception as exc:  # noqa: BLE001 - one failed point never stops the bench
-            rows.append([label, "ERROR", f"{type(exc).__name__}: {str(exc)[:70]}"] + [""] * 9)
+            rows.append([label, "ERROR", f"{type(exc).__name__}: {str(exc)[:70]}"] + [""] * 10)
             continue
         (ed, thd), (ev, thv) = _errors(d, ref, v_ref), _errors(v, ref, v_ref)
         a = v.accuracy
@@ -69,13 +72,14 @@ def section_h(sz, out) -> None:
         rows.append([label, f"{d.outcome}/{ref.outcome}", f"{d.steps}", f"{w_d:.3f}", f"{ed:.1e}", fmt(thd),
                      f"{v.outcome} L{a['reported_level']}{'' if a['converged'] else ' NOT CONV.'}",
                      f"{a['cost']['steps']}", f"{w_v:.3f}", f"{ev:.1e} / {a['velocity_error']:.1e}",
-                     f"{fmt(thv)} / {fmt(a['theta_R_error_deg'])}", f"{w_v / w_d:.1f}"])
+                     f"{fmt(thv)} / {fmt(a['theta_R_error_deg'])}", f"{w_v / w_d:.1f}", f"{w_p / w_d:.1f}"])
     out("  columns: default (outcome/reference, steps, wall s, err, dth); verified (outcome and level, steps "
-        "of all levels, wall s, err / estimate, dth / estimate); wall verified/default")
+        "of all levels, wall s, err / estimate, dth / estimate); wall verified/default, and with the twin on a "
+        "second thread (sc.run(..., twin_thread=True))/default")
     from stokes_cradle.runners.bench.tables import print_table
 
     print_table(["point", "default", "steps", "wall", "err", "dth", "verified", "steps", "wall", "err / est",
-            "dth / est", "ratio"], rows, out)
+            "dth / est", "ratio", "thread"], rows, out)
     from stokes_cradle.runners.bench.accuracy_split import twin_split
 
     lead = ("hmu_cs_tk 1.0 m/s mu 10", "stokes-cradle", "hmu_cs_tk", {"v_imp": 1.0, "mu": 10.0})

@@ -361,11 +361,14 @@ def _diagnostic(results, a: dict, tol: Tolerance, stop: str | None) -> dict[str,
 
 # ------------------------------------------------------------------ the refine loop
 def verified_run(spec, run_level: Callable[[NumericalSettings], Any], settings: NumericalSettings | None,
-                 tol: Tolerance | None = None, budget: Budget | None = None):
+                 tol: Tolerance | None = None, budget: Budget | None = None, *, twin_thread: bool = False):
     """Run ``run_level(settings_of_level)`` at levels 0, 1, ... until the estimate meets
     ``tol`` or ``budget`` is spent (module docstring); returns the finest level's RunResult
     with its ``accuracy`` record.  An unstable level 0 raises as an unverified run would;
-    an unstable refined level ends the loop (its cause in the diagnostic)."""
+    an unstable refined level ends the loop (its cause in the diagnostic).  ``twin_thread``:
+    level 1 is stepped on a second thread while level 0 runs (``run_level`` must then be
+    safe to call from two threads; :mod:`.twin_thread`): the same results and record but
+    the wall times."""
     tol = Tolerance() if tol is None else tol
     budget = Budget() if budget is None else budget
     base = NumericalSettings() if settings is None else settings
@@ -374,6 +377,11 @@ def verified_run(spec, run_level: Callable[[NumericalSettings], Any], settings: 
     results, levels, walls, stop = [], [], [], None
     steps_total = 0
     a: dict[str, Any] | None = None
+    early, twin_used = None, False
+    if twin_thread and budget.levels >= 1 and budget.steps - base.max_steps >= 1:
+        from stokes_cradle.runners.rig.twin_thread import EarlyTwin
+
+        early = EarlyTwin(run_level, refined(base, 1), budget.steps - base.max_steps)
     for level in range(budget.levels + 1):
         s = refined(base, level)
         if level >= 2:
@@ -387,8 +395,12 @@ def verified_run(spec, run_level: Callable[[NumericalSettings], Any], settings: 
         if level >= 1:
             s = s.with_(max_steps=max(1, min(s.max_steps, budget.steps - steps_total)))
         w = time.perf_counter()
+        own_wall = None
         try:
-            r = run_level(s)
+            if level == 1 and early is not None:
+                r, own_wall, twin_used = early.take(s)
+            else:
+                r = run_level(s)
         except ParameterError as exc:  # a refined level the run refuses up front (e.g. its step budget)
             if level == 0:
                 raise
@@ -407,7 +419,7 @@ def verified_run(spec, run_level: Callable[[NumericalSettings], Any], settings: 
         steps_total += r.steps
         levels.append({"level": level, "outcome": r.outcome, "settled": r.extra.get("settled") is not False,
                        "steps": r.steps, "numerics": numerics_of(s.with_(max_steps=base.max_steps))})
-        walls.append(time.perf_counter() - w)
+        walls.append(time.perf_counter() - w if own_wall is None else own_wall)
         if level >= 1:
             a = assess(results, v_ref, tol)
             if a["converged"]:
@@ -417,6 +429,15 @@ def verified_run(spec, run_level: Callable[[NumericalSettings], Any], settings: 
                 break
     else:
         stop = f"level budget {budget.levels} spent"
+    fine = results[-1]
+    fine.accuracy = _record(results, levels, walls, steps_total, a, stop, tol, base, t0)
+    fine.accuracy["cost"]["twin_thread"] = twin_used
+    return fine
+
+
+def _record(results, levels, walls, steps_total, a, stop, tol, base, t0) -> dict[str, Any]:
+    """The accuracy record of a verified run (:data:`RECORD_FIELDS`) from its levels' results,
+    the last estimate ``a`` (None if level 1 never ran) and why the loop stopped."""
     fine = results[-1]
     rec = blank_record(method="refined twin runs", estimated=a is not None)
     if a is None:  # level 1 never ran (its level went unstable at once)
@@ -436,5 +457,4 @@ def verified_run(spec, run_level: Callable[[NumericalSettings], Any], settings: 
                      "level_wall_s": walls},
                note="the finest level is reported; the error is that of the numerics against the converged rig "
                     "answer, not of the rig against the theory")
-    fine.accuracy = rec
-    return fine
+    return rec

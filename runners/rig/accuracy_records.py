@@ -29,8 +29,9 @@ RECORD_FIELDS = {
     "levels": "each level run: level, outcome, settled, steps and its settings (numerics); deterministic",
     "reported_level": "the level whose result is reported (the finest run)",
     "numerics": "the --numerics/--dt settings that reproduce the reported run with --no-verify",
-    "cost": "totals over every level: runs, steps, wall_s (s), level_wall_s (s, per level), log_rerun_wall_s "
-            "(s, with a log); the only timing in the record",
+    "cost": "totals over every level: runs, steps, wall_s (s), level_wall_s (s, per level, each its own run's), "
+            "twin_thread (level 1 stepped on a second thread while level 0 ran), log_rerun_wall_s (s, with a log); "
+            "the only timing in the record",
     "diagnostic": "when not converged: {quantity, pair, t (s), cause, where, estimate, tol}",
     "impossible": "why the reported outcome cannot be the physics (e.g. S with a gap that never entered "
                   "the film), or None",
