@@ -13,22 +13,13 @@ v_imp.  Measured, never asserted."""
 from __future__ import annotations
 
 import math
-import time
+from stokes_cradle.runners.bench.timing import best_of
 
 
 def _dv(a, b, v_ref: float) -> float:
     if set(a.velocities) != set(b.velocities):
         return math.inf
     return max(abs(x - y) for k in a.velocities for x, y in zip(a.velocities[k], b.velocities[k])) / v_ref
-
-
-def _timed(fn, repeat: int):
-    best, value = math.inf, None
-    for _ in range(max(1, repeat)):
-        t = time.perf_counter()
-        value = fn()
-        best = min(best, time.perf_counter() - t)
-    return best, value
 
 
 def twin_split(points, repeat: int, out, table) -> None:
@@ -47,9 +38,9 @@ def twin_split(points, repeat: int, out, table) -> None:
         try:
             spec = resolve(scene, preset, **values)
             v_ref = float(spec.v_imp)
-            w0, r0 = _timed(lambda: run(spec, "mujoco", l0), repeat)
-            w1, r1 = _timed(lambda: run(spec, "mujoco", l1), repeat)
-            wh, rh = _timed(lambda: run(spec, "mujoco", h), repeat)
+            w0, r0 = best_of(lambda: run(spec, "mujoco", l0), repeat)
+            w1, r1 = best_of(lambda: run(spec, "mujoco", l1), repeat)
+            wh, rh = best_of(lambda: run(spec, "mujoco", h), repeat)
         except Exception as exc:  # noqa: BLE001 - one failed point never stops the bench
             rows.append([label, "ERROR", f"{type(exc).__name__}: {str(exc)[:70]}"] + [""] * 6)
             continue

@@ -30,15 +30,6 @@ import sys
 import time
 
 
-def _best(fn, repeat):
-    best, out = math.inf, None
-    for _ in range(max(1, repeat)):
-        t = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t)
-    return best, out
-
-
 def _step_table(sz, out, err_line, table) -> dict:
     from stokes_cradle.runners.bench.step_cost import measure_step_cost
     from stokes_cradle.runners.rig.dt_policy import NumericalSettings

@@ -23,17 +23,9 @@ set-up, result); the rollout rows count the rollout call only (model compiled be
 from __future__ import annotations
 
 import time
+from stokes_cradle.runners.bench.timing import best_of
 
 _pc = time.perf_counter
-
-
-def _best(fn, repeat):
-    best, out = float("inf"), None
-    for _ in range(max(1, repeat)):
-        t = _pc()
-        out = fn()
-        best = min(best, _pc() - t)
-    return best, out
 
 
 def _models(spec, dt):
@@ -69,7 +61,7 @@ def _rollout_s(m, n, repeat, nthread=1, states=None):
     d, s = _start(m)
     states = s[None, :] if states is None else states
     datas = [mujoco.MjData(m) for _ in range(max(1, nthread))]
-    return _best(lambda: rollout.rollout(m, datas, states, nstep=n), repeat)[0]
+    return best_of(lambda: rollout.rollout(m, datas, states, nstep=n), repeat)[0]
 
 
 def _python_s(m, n, repeat):
@@ -80,7 +72,7 @@ def _python_s(m, n, repeat):
         step = mujoco.mj_step
         for _ in range(n):
             step(m, d)
-    return _best(go, repeat)[0]
+    return best_of(go, repeat)[0]
 
 
 def _loop_runs(scene, preset, values, dt, kernel):

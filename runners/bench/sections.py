@@ -61,6 +61,7 @@ from pathlib import Path
 
 from stokes_cradle.runners.bench.startup import section_j  # (imports nothing heavy)
 from stokes_cradle.runners.bench.tables import print_table as _table
+from stokes_cradle.runners.bench.timing import best_of
 
 SECTIONS = ("a", "b", "c", "d", "e", "f", "g", "h", "i", "j")
 TITLES = {
@@ -108,18 +109,6 @@ class _Sizes:
 
 
 # ------------------------------------------------------------------ helpers
-def _best(fn, repeat: int):
-    """(min wall time over ``repeat`` calls, last return value)."""
-    best, out = math.inf, None
-    for _ in range(max(1, repeat)):
-        t = time.perf_counter()
-        out = fn()
-        dt = time.perf_counter() - t
-        if dt < best:
-            best = dt
-    return best, out
-
-
 def _machine() -> str:
     """CPU model, cores, load and the versions the figures depend on (one line)."""
     from importlib import metadata
@@ -185,15 +174,15 @@ def section_a(sz: _Sizes, out) -> None:
         for n in sz.n_closed:
             v = K * np.geomspace(0.1, 30.0, n)
             reps = sz.repeat if n <= 100_000 else max(1, sz.repeat // 2)
-            t_c, res = _best(lambda: wet_normal_collision(v, **p), reps)
-            t_r, ref = _best(lambda: wet_normal_collision_reference(v, **p), reps)
+            t_c, res = best_of(lambda: wet_normal_collision(v, **p), reps)
+            t_r, ref = best_of(lambda: wet_normal_collision_reference(v, **p), reps)
             equal = bool(np.allclose(res.e_w, ref.e_w, rtol=0.0, atol=1e-13) and np.array_equal(res.bounce, ref.bounce))
             rows.append([f"{n:,}", "chunked + Newton", f"{t_c * 1e3:.1f}", _fmt_rate(n / t_c), f"{t_r / t_c:.2f}x",
                          "within 1e-13" if equal else "DIFFERENT"])
             rows.append([f"{n:,}", "single pass + bisection", f"{t_r * 1e3:.1f}", _fmt_rate(n / t_r), "1x", ""])
             if ivp_rate is None:
                 pick = np.linspace(0, v.size - 1, sz.n_ivp_wet).astype(int)
-                t_i, ivp = _best(lambda: [integrate_wet_normal(float(v[k]), **p) for k in pick], 1)
+                t_i, ivp = best_of(lambda: [integrate_wet_normal(float(v[k]), **p) for k in pick], 1)
                 ivp_rate = len(pick) / t_i
                 de = float(np.max(np.abs(np.array([r["e_w"] for r in ivp]) - res.e_w[pick])))
                 same = float(np.mean(np.array([r["bounce"] for r in ivp]) == res.bounce[pick]))
@@ -379,7 +368,7 @@ def section_e(sz: _Sizes, out) -> None:
 
         for name, s in sets:
             try:
-                wall, r = _best(lambda: run(spec, "mujoco", s), sz.repeat)
+                wall, r = best_of(lambda: run(spec, "mujoco", s), sz.repeat)
                 row(name, r, wall)
             except Exception as exc:  # noqa: BLE001
                 rows.append([name, "ERROR", f"{type(exc).__name__}: {str(exc)[:70]}", "", ""]
@@ -447,7 +436,7 @@ def section_f(sz: _Sizes, out) -> None:
             try:
                 spec = resolve(scene, preset, over)
                 run(spec, "mujoco", log=RerunLog(Path(tmp) / f"{scene}-warm.rrd"))  # warm-up: rerun import
-                t_off, r0 = _best(lambda: run(spec, "mujoco"), sz.repeat)
+                t_off, r0 = best_of(lambda: run(spec, "mujoco"), sz.repeat)
                 best_on, size = math.inf, 0
                 for k in range(sz.repeat):
                     path = Path(tmp) / f"{scene}-{k}.rrd"

@@ -6,17 +6,7 @@ inverse of forces/wet_normal_inverse.py; taken here by giving m per speed), with
 largest difference in e_w between the two.  Measured, never asserted."""
 from __future__ import annotations
 
-import math
-import time
-
-
-def _best(fn, repeat: int):
-    best, value = math.inf, None
-    for _ in range(max(1, repeat)):
-        t = time.perf_counter()
-        value = fn()
-        best = min(best, time.perf_counter() - t)
-    return best, value
+from stokes_cradle.runners.bench.timing import best_of
 
 
 def wet_pair_api_rates(sizes, repeat: int, out, table) -> None:
@@ -35,10 +25,10 @@ def wet_pair_api_rates(sizes, repeat: int, out, table) -> None:
     for n in sizes:
         St = np.geomspace(0.1, 30.0, n)
         reps = repeat if n <= 100_000 else max(1, repeat // 2)
-        t_api, res = _best(lambda: wet_pair_restitution(St), reps)
+        t_api, res = best_of(lambda: wet_pair_restitution(St), reps)
         v = res["v_imp"]
         m = np.full(n, p["m"])
-        t_old, old = _best(lambda: wet_normal_collision(v, **dict(p, m=m)), reps)
+        t_old, old = best_of(lambda: wet_normal_collision(v, **dict(p, m=m)), reps)
         rows.append([f"{n:,}", f"{t_api * 1e3:.1f}", f"{n / t_api / 1e6:.2f} M/s", f"{t_old * 1e3:.1f}",
                      f"{n / t_old / 1e6:.2f} M/s", f"{t_old / t_api:.1f}x",
                      f"{float(np.max(np.abs(res['e_w'] - old.e_w))):.1e}"])
