@@ -211,13 +211,13 @@ int cr_kernel_after(cr_run *run);        /* run->st1 filled: 1 = step accepted (
 void cr_kernel_restore(cr_run *run);     /* the runtimes back to the start of the iteration */
 int cr_mj_advance(cr_run *run, int64_t budget);  /* MuJoCo: steps until Python is needed */
 void cr_mj_bare(void *m, void *d, void *mj_step, const double *dts, int64_t n, double tu); /* the bench baseline */
-/* cradle_forces.c, cradle_events.c: the pieces of one iteration */
+/* cradle_forces.c, then cradle_events.c (which calls cradle_forces.c, never the reverse): the pieces of one iteration */
+void cr_body_velocity_changes(const cr_run *run, const cr_kin *kin, const double *J, double du[][3]);
 void cr_half_step_lags(cr_run *run, const cr_kin *kin, int pending, double *lags);
 double cr_observe_pair(cr_run *run, int k, cr_kin *kn, const double *lags, double dt_prev); /* a pair's state record */
 double cr_approach_rebound_gap(cr_run *run, int k, double v); /* approach leg: x_reb recorded */
 int cr_forces(cr_run *run, double dt);   /* PairPhysics.forces_flat (no impulses): 0 = not supported */
 double cr_choose(cr_run *run, const cr_kin *kin, const double *vstar);
-void cr_body_velocity_changes(const cr_run *run, const cr_kin *kin, const double *J, double du[][3]);
 void cr_guards_start(cr_run *run, const cr_kin *kin, const double *vstar);
 void cr_post_impulse_speeds(const cr_run *run, const cr_kin *kin, const double *imp, double *out);
 double cr_guards_value(cr_run *run, const cr_kin *kin1);

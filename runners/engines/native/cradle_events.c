@@ -22,23 +22,6 @@ static double cover(double dist, double v, double g) {
     return 2.0 * dist / (v + sqrt(v * v + 4.0 * g * dist));
 }
 
-/* impulses.body_velocity_changes: every body's velocity change (m/s) from the normal
- * impulses J[k] (N s, + pushes pair k apart) along the pairs' normals, summed in pair order */
-void cr_body_velocity_changes(const cr_run *run, const cr_kin *kin, const double *J, double du[][3]) {
-    int k, b;
-    for (b = 0; b < CR_MAX_BODIES; b++) du[b][0] = du[b][1] = du[b][2] = 0.0;
-    for (k = 0; k < run->n_pairs; k++) {
-        const cr_pair *pm = &run->pair[k];
-        double Jk = J[k];
-        int c;
-        if (Jk == 0.0) continue;
-        for (c = 0; c < 3; c++) {
-            du[pm->i][c] -= Jk * kin[k].n[c] / pm->Mi;
-            du[pm->j][c] += Jk * kin[k].n[c] / pm->Mj;
-        }
-    }
-}
-
 /* ReboundImpulses.post_impulse_speeds: every pair's approach speed after the impulses imp */
 void cr_post_impulse_speeds(const cr_run *run, const cr_kin *kin, const double *imp, double *out) {
     double du[CR_MAX_BODIES][3];

@@ -1,6 +1,7 @@
 /* The pieces of one injected step of the compiled loop (issue 12 phase 2;
  * docs/compiled-loop.md), each the restatement of the Python loop's code of the day:
  *
+ *   cr_body_velocity_changes  runners/rig/impulses.py body_velocity_changes
  *   cr_half_step_lags   runners/rig/staggered.py StaggeredNormal.half_step_lags
  *   cr_forces           runners/rig/pair_physics.py PairPhysics.forces_flat (no rebound
  *                       impulse: a quiet step), with StaggeredNormal._lubrication (the film
@@ -10,7 +11,8 @@
  *   cr_after_step       runners/rig/tangential.py RotatingPairs.after_step
  *   cr_observe_pair     runners/rig/pair_physics.py: the per-pair record of a state (x, v_n, g, x_min, lag)
  *
- * The dt policy and the event guards are in cradle_events.c.
+ * The dt policy and the event guards are in cradle_events.c, which calls the pieces here
+ * (never the other way round).
  */
 #include <math.h>
 #include <string.h>
@@ -18,6 +20,24 @@
 #include "cradle.h"
 
 #define TURNING 1e-3      /* film.TURNING */
+
+/* ---------------------------------------------------------------- impulses */
+/* impulses.body_velocity_changes: every body's velocity change (m/s) from the normal
+ * impulses J[k] (N s, + pushes pair k apart) along the pairs' normals, summed in pair order */
+void cr_body_velocity_changes(const cr_run *run, const cr_kin *kin, const double *J, double du[][3]) {
+    int k, b;
+    for (b = 0; b < CR_MAX_BODIES; b++) du[b][0] = du[b][1] = du[b][2] = 0.0;
+    for (k = 0; k < run->n_pairs; k++) {
+        const cr_pair *pm = &run->pair[k];
+        double Jk = J[k];
+        int c;
+        if (Jk == 0.0) continue;
+        for (c = 0; c < 3; c++) {
+            du[pm->i][c] -= Jk * kin[k].n[c] / pm->Mi;
+            du[pm->j][c] += Jk * kin[k].n[c] / pm->Mj;
+        }
+    }
+}
 
 /* ---------------------------------------------------------------- half-step lags */
 void cr_half_step_lags(cr_run *run, const cr_kin *kin, int pending, double *lags) {
