@@ -24,10 +24,11 @@ The per-phase profile of the Python loop (section c's old table) follows.
 from __future__ import annotations
 
 import math
-import os
 import subprocess
 import sys
 import time
+
+from stokes_cradle.runners.bench.startup import user_environment
 
 
 def _step_table(sz, out, err_line, table) -> dict:
@@ -201,7 +202,7 @@ def _one_shot(sz, out, table) -> None:
     reps = 3 if sz.mode == "full" else 1
     out(f"  4. one-shot processes: `python -m stokes_cradle.runners.cli run wet-pair --engine E` (best of {reps})")
     rows = []
-    env = dict(os.environ)
+    env = user_environment()  # as section j: bytecode caches kept, as a user's processes keep them
     for eng in ("theory", "mujoco", "pybullet"):
         best = math.inf
         for _ in range(reps):

@@ -9,7 +9,8 @@ Rows, all on the same exported model and the same number of steps N (the loop's 
   callback off, as the compiled loop steps
   (:func:`stokes_cradle.runners.engines.native.loader.profiler_off`);
 - ``bare mj_step, Python loop``: ``mujoco.mj_step`` in a Python ``for`` loop;
-- ``plugin, C loop``: ``mujoco.rollout`` of the model with the plugin;
+- ``plugin, C loop``: ``mujoco.rollout`` of the model with the plugin, with the profiler
+  callback as the bindings install it and off (the like-for-like pair of the two floors);
 - ``plugin, Python loop``: ``mujoco.mj_step`` of it from Python;
 - ``loop compiled`` / ``loop Python``: ``stokes_cradle.run`` at the same fixed step (event
   location, outcomes and records included), the first run in the process (model built) and
@@ -110,6 +111,8 @@ def measure(scene="stokes-cradle", preset="hmu_cs_tk", values=None, dt=1e-7, rep
         rows["bare mj_step, C loop (rollout), profiler off"] = (_rollout_s(bare, n, repeat), n)
     rows["bare mj_step, Python loop"] = (_python_s(bare, n, repeat), n)
     rows["plugin, C loop (rollout)"] = (_rollout_s(plug, n, repeat), n)
+    with profiler_off():
+        rows["plugin, C loop (rollout), profiler off"] = (_rollout_s(plug, n, repeat), n)
     rows["plugin, Python loop"] = (_python_s(plug, n, repeat), n)
     points, threads = batch
     _, s = _start(plug)
@@ -152,6 +155,9 @@ def section_i(sz, out) -> None:
     out(f"  the compiled loop steps with MuJoCo's profiler callback off (the bindings install one: every stage of "
         f"every step reads the clock); against the floor with it off too ({quiet_us:.2f} us/step) the compiled "
         f"next run is {1e6 * nxt[0] / nxt[1] / quiet_us:.2f}x")
+    plug_quiet = res["rows"]["plugin, C loop (rollout), profiler off"]
+    out(f"  the plugin stepped by mujoco.rollout with the profiler off too: {1e6 * plug_quiet[0] / plug_quiet[1]:.2f} "
+        f"us/step, {1e6 * plug_quiet[0] / plug_quiet[1] / quiet_us:.2f}x that floor (the pair physics' own share of a step)")
     out("  one-time costs: 'first run' rows include the model build and set-up; 'next run' the set-up only;")
     out("  the rollout rows the rollout call only (the model compiled before).  The batch rows: per-step")
     out("  ratio = wall / (points x N) against the C floor (1 thread) - below 1x means the threads overlap.")

@@ -59,7 +59,9 @@ out["process_s"] = time.perf_counter() - t0
 print(json.dumps(out))
 """
 
-def _env() -> dict:
+def user_environment() -> dict:
+    """This process's environment as a user's shell has it: without ``PYTHONDONTWRITEBYTECODE``
+    (set, every module of ours would recompile at every start), MuJoCo's GL headless."""
     env = dict(os.environ)
     env.pop("PYTHONDONTWRITEBYTECODE", None)
     env.setdefault("MUJOCO_GL", "egl")
@@ -69,7 +71,7 @@ def _env() -> dict:
 def _wall(argv: list[str]) -> tuple[float, str]:
     """(wall seconds, stdout) of one fresh process."""
     t = time.perf_counter()
-    done = subprocess.run(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_env(), check=False)
+    done = subprocess.run(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=user_environment(), check=False)
     wall = time.perf_counter() - t
     if done.returncode != 0:
         raise RuntimeError(f"{' '.join(argv[:6])} ... exited {done.returncode}: {done.stderr.strip()[-200:]}")
