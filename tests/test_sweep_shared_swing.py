@@ -147,3 +147,22 @@ def test_rig_tasks_group_the_points_that_share_a_swing():
     assert SWING_PIECE == 8 and [len(t["points"]) for t in tasks] == [8, 8, 4] * 3
     alone = plan_tasks(grid, set(), settings=settings, run_options=options, workers=2, share_swing=False)
     assert [len(t["points"]) for t in alone] == [1] * 60
+
+
+def test_a_pool_fork_server_preloads_what_its_workers_run():
+    """The fork server of a local pool imports the run path and each engine's stepper once
+    (runners/sweep/tasks.py preload_modules): every name it lists is importable, the run
+    path comes first, and an engine brings its own stepper and the rig loop, no other."""
+    import importlib
+
+    from stokes_cradle.runners.sweep.tasks import RUN_PATH, preload_modules
+
+    theory_only = preload_modules(("theory",))
+    assert theory_only == list(RUN_PATH)
+    mujoco = preload_modules(("theory", "mujoco-native"))
+    assert mujoco[:len(RUN_PATH)] == list(RUN_PATH)
+    assert "stokes_cradle.runners.engines.mujoco" in mujoco and "stokes_cradle.runners.engines.pybullet" not in mujoco
+    both = preload_modules(("mujoco", "pybullet"))
+    assert len(both) == len(set(both)) and "stokes_cradle.runners.engines.pybullet" in both
+    for name in both:
+        importlib.import_module(name)

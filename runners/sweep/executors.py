@@ -6,8 +6,9 @@ Every executor takes the same tasks (:mod:`stokes_cradle.runners.sweep.tasks`) a
 
 - :class:`InlineExecutor`: one after another in this process (one worker, or one task);
 - :class:`PoolExecutor`: ``--workers N`` long-lived worker processes
-  (``concurrent.futures.ProcessPoolExecutor``, forkserver start with the run path
-  preloaded); each worker imports the engines once (:func:`tasks.warm_up`) and then runs
+  (``concurrent.futures.ProcessPoolExecutor``, forkserver start with the run path and the
+  sweep's engines preloaded: :func:`tasks.preload_modules`, imported once in the fork server);
+  each worker has the engines once (:func:`tasks.warm_up`) and then runs
   task after task, so no point pays for imports; at most 2 N tasks are in flight;
 - :class:`ThreadExecutor`: ``--executor threads``, N threads of this process (the
   compiled MuJoCo loop releases the GIL while it steps);
@@ -24,7 +25,7 @@ import os
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Iterable, Iterator
 
-from stokes_cradle.runners.sweep.tasks import run_task, warm_up
+from stokes_cradle.runners.sweep.tasks import preload_modules, run_task, warm_up
 from stokes_cradle.scenes.params import UsageError
 
 LOOPBACK = "127.0.0.1"
@@ -90,7 +91,7 @@ class PoolExecutor:
 
     def _new_pool(self) -> ProcessPoolExecutor:
         ctx = multiprocessing.get_context("forkserver")
-        ctx.set_forkserver_preload(["stokes_cradle.runners.sweep.tasks"])
+        ctx.set_forkserver_preload(preload_modules(self.engines))
         return ProcessPoolExecutor(self.workers, mp_context=ctx, initializer=warm_up, initargs=(self.engines,))
 
     def run(self, tasks: list[dict]) -> Iterator[tuple[dict, object]]:

@@ -36,21 +36,36 @@ SWINGS = "swings_shared"
 BATCH_RETRIED = "batch_retried"
 
 
+RUN_PATH = ("stokes_cradle.runners.sweep.tasks", "stokes_cradle.runners.run_spec", "stokes_cradle.runners.theory")
+ENGINE_PATHS = {
+    "mujoco": ("stokes_cradle.runners.engines.mujoco", "stokes_cradle.runners.rig.run_loop"),
+    "pybullet": ("stokes_cradle.runners.engines.pybullet", "stokes_cradle.runners.rig.run_loop"),
+}
+
+
+def preload_modules(engines=("theory", "mujoco", "pybullet")) -> list[str]:
+    """The modules a worker of a sweep over ``engines`` runs (the run path, each engine's
+    stepper and the rig loop), in import order: a local pool's fork server imports them
+    once, so that its workers start with them instead of importing them each."""
+    names = list(RUN_PATH)
+    for name in engines:
+        for family, modules in ENGINE_PATHS.items():
+            if name.startswith(family):
+                names += [m for m in modules if m not in names]
+    return names
+
+
 def warm_up(engines=("theory", "mujoco", "pybullet")) -> None:
     """Import the run path and the engine libraries once in this process (worker
-    initialiser), so no point pays for them."""
-    import stokes_cradle.runners.run_spec  # noqa: F401
-    import stokes_cradle.runners.theory  # noqa: F401
+    initialiser), so no point pays for them (in a fork-server worker they are there
+    already: :func:`preload_modules`)."""
+    import importlib
 
     for name in engines:
         if name in _WARM:
             continue
-        if name.startswith("mujoco"):
-            import stokes_cradle.runners.engines.mujoco  # noqa: F401
-            import stokes_cradle.runners.rig.run_loop  # noqa: F401
-        elif name.startswith("pybullet"):
-            import stokes_cradle.runners.engines.pybullet  # noqa: F401
-            import stokes_cradle.runners.rig.run_loop  # noqa: F401
+        for module in preload_modules((name,)):
+            importlib.import_module(module)
         _WARM.add(name)
 
 
