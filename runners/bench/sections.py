@@ -157,15 +157,15 @@ def _with_start(sc_def, over: dict, start: str | None) -> dict:
 def section_a(sz: _Sizes, out) -> None:
     import numpy as np
 
-    from stokes_cradle.forces.wet_normal import CHUNK, wet_normal_collision, wet_normal_collision_reference
+    from stokes_cradle.forces.wet_normal import INVERSE_CHUNK, wet_normal_collision, wet_normal_collision_reference
     from stokes_cradle.runners.theory.wet_pair import integrate_wet_normal, pair_params
     from stokes_cradle.scenes.catalog import resolve
 
     spec = resolve("wet-pair", "fig6.2")
     p = pair_params(spec)
     K = 6.0 * math.pi * p["mu"] * p["a"] ** 2 / p["m"]
-    out(f"  wet-pair fig6.2 parameters, St 0.1-30 (log-spaced, around St* ~ 1.43): the closed form in passes of "
-        f"{CHUNK} speeds with a safeguarded Newton for each criterion's minimum (today), the single-pass "
+    out(f"  wet-pair fig6.2 parameters, St 0.1-30 (log-spaced, around St* ~ 1.43): the closed form (today: one "
+        f"mass, so the rebound gap as the inverse of a threshold speed, in passes of {INVERSE_CHUNK} speeds), the single-pass "
         f"36-bisection form it replaced (wet_normal_collision_reference), and solve_ivp (LSODA, rtol 1e-10) on "
         f"{sz.n_ivp_wet} of the speeds one by one; best of {sz.repeat}")
     rows = []
@@ -177,7 +177,7 @@ def section_a(sz: _Sizes, out) -> None:
             t_c, res = best_of(lambda: wet_normal_collision(v, **p), reps)
             t_r, ref = best_of(lambda: wet_normal_collision_reference(v, **p), reps)
             equal = bool(np.allclose(res.e_w, ref.e_w, rtol=0.0, atol=1e-13) and np.array_equal(res.bounce, ref.bounce))
-            rows.append([f"{n:,}", "chunked + Newton", f"{t_c * 1e3:.1f}", _fmt_rate(n / t_c), f"{t_r / t_c:.2f}x",
+            rows.append([f"{n:,}", "closed form (today)", f"{t_c * 1e3:.1f}", _fmt_rate(n / t_c), f"{t_r / t_c:.2f}x",
                          "within 1e-13" if equal else "DIFFERENT"])
             rows.append([f"{n:,}", "single pass + bisection", f"{t_r * 1e3:.1f}", _fmt_rate(n / t_r), "1x", ""])
             if ivp_rate is None:
