@@ -299,7 +299,8 @@ def sweep(scene: str, vary, engine="theory", preset: str | None = None, *, out=N
     :mod:`stokes_cradle.runners.sweep.table`); what ``cradle sweep`` does.
 
     ``vary``: {name: values}, the values a sequence, or a text as on the command line
-    (``'0.1:10:20:log'``, ``'0:60:7'``, ``'on,off'``); ``engine``: a name or a list (or
+    (``'0.1:10:20:log'``, ``'0:60:7'``, ``'on,off'``), or the ``--vary`` texts themselves
+    (``['v_imp=0.3:2.5:30', 'mu=5,30']``); ``engine``: a name or a list (or
     ``'theory,mujoco'``); ``values``: the fixed parameters (as ``--set``, SI).  ``out``: a
     ``.parquet`` or ``.csv`` path: rows are journaled as they finish, a rerun computes only
     the missing ones, and a different sweep's file is never overwritten unless ``force``.

@@ -250,3 +250,18 @@ def test_sweep_takes_tol_and_budget_as_run_does():
         with pytest.raises(sc.ParameterError) as sweep_err:
             sc.sweep("wet-pair", {"St": [1.0]}, engine="mujoco", workers=1, **bad)
         assert str(sweep_err.value) == str(run_err.value)
+
+
+def test_vary_takes_the_command_line_texts_in_python_too(tmp_path):
+    """sc.sweep's ``vary`` as ['NAME=SPEC', ...] (the texts --vary takes) gives the table of
+    the {name: spec} form, row for row (the theory's closed form: the same inputs give the
+    same numbers); a form that names no parameter is one UsageError, not a traceback."""
+    import stokes_cradle as sc
+    from stokes_cradle.scenes.params import UsageError
+
+    as_dict = sc.sweep("wet-pair", {"St": "1,4"}, out=tmp_path / "a.csv", progress=False)
+    as_texts = sc.sweep("wet-pair", ["St=1,4"], out=tmp_path / "b.csv", progress=False)
+    assert list(as_dict["e_w"]) == list(as_texts["e_w"]) and len(as_texts) == 2
+    for bad in ([3], ["St"], 7):
+        with pytest.raises(UsageError, match="vary: .* is not a parameter and its values"):
+            sc.sweep("wet-pair", bad, out=tmp_path / "c.csv", progress=False)

@@ -268,6 +268,31 @@ def _scene_axes(sdef, items, fixed: Mapping[str, Any]) -> tuple[list[Axis], dict
     return axes, fixed_parsed
 
 
+VARY_FORMS = "give {name: values}, (name, values) pairs or 'NAME=START:STOP:N[:log]' / 'NAME=v1,v2,...' texts"
+
+
+def vary_items(vary) -> list[tuple[str, Any]]:
+    """The (name, values) pairs of a sweep's ``vary``: a mapping {name: values}, a sequence
+    of (name, values) pairs, or of ``'NAME=SPEC'`` texts as ``--vary`` takes them
+    (``['v_imp=0.3:2.5:30', 'mu=5,30']``); anything else is a one-line :class:`UsageError`."""
+    if isinstance(vary, Mapping):
+        return list(vary.items())
+    if isinstance(vary, str):
+        vary = [vary]
+    if not isinstance(vary, (list, tuple)):
+        raise UsageError(f"vary: {vary!r} is not a parameter and its values: {VARY_FORMS}")
+    items = []
+    for item in vary:
+        if isinstance(item, str) and "=" in item:
+            name, spec = item.split("=", 1)
+            items.append((name.strip(), spec))
+        elif isinstance(item, (tuple, list)) and len(item) == 2 and isinstance(item[0], str):
+            items.append((item[0], item[1]))
+        else:
+            raise UsageError(f"vary: {item!r} is not a parameter and its values: {VARY_FORMS}")
+    return items
+
+
 def make_grid(scene: str, vary: Mapping[str, Any] | Sequence[tuple[str, Any]], *, engines: Sequence[str] = ("theory",),
               preset: str | None = None, fixed: Mapping[str, Any] | None = None,
               numerics: Mapping[str, Any] | None = None, base: Mapping[str, Any] | None = None,
@@ -285,7 +310,7 @@ def make_grid(scene: str, vary: Mapping[str, Any] | Sequence[tuple[str, Any]], *
     sdef = scene_def(scene)
     if preset is not None and preset not in sdef.presets:
         raise UsageError(f"unknown preset {preset!r} for scene {scene}; known: {', '.join(sdef.presets) or 'none'}")
-    items = list(vary.items()) if isinstance(vary, Mapping) else list(vary)
+    items = vary_items(vary)
     if not items:
         raise UsageError("a sweep needs at least one --vary NAME=START:STOP:N[:log] or NAME=v1,v2,...")
     if body is not None:
