@@ -96,8 +96,10 @@ def test_cli_executor_choices_are_the_executors():
 def test_an_unstable_run_on_two_threads_says_what_it_says_alone():
     """The compiled MuJoCo loop steps with the GIL released (runners/engines/native/loader.py):
     MuJoCo's warning callback into Python, raised inside that loop by a state beyond its
-    velocity limit, still works on two threads at once and each run stops with the
-    diagnostic of the run alone (tests/test_native_loop.py, the same target)."""
+    velocity limit, still works on two threads at once, and each run stops with the
+    diagnostic of the run alone: two different unstable runs (sphere 2 thrown along x: its
+    dof 6 blows up; sphere 1 along z: dof 2), each quoting its own MuJoCo warning, never
+    the other thread's (the warnings are kept per thread, runners/engines/mujoco.py)."""
     import dataclasses
     import threading
 
@@ -108,27 +110,30 @@ def test_an_unstable_run_on_two_threads_says_what_it_says_alone():
 
     release = resolve("wet-pair", "fig6.2", {})
     rig = rig_from_spec(release)
-    far = dataclasses.replace(rig, spheres=(rig.spheres[0], dataclasses.replace(rig.spheres[1], velocity=(2e10, 0, 0))))
+    first, second = rig.spheres
+    rigs = {"x": dataclasses.replace(rig, spheres=(first, dataclasses.replace(second, velocity=(2e10, 0, 0)))),
+            "z": dataclasses.replace(rig, spheres=(dataclasses.replace(first, velocity=(0, 0, 3e10)), second))}
 
-    def message():
+    def message(which):
         with pytest.raises(RunUnstable) as info:
-            run(release, "mujoco", rig=far)
+            run(release, "mujoco", rig=rigs[which])
         return str(info.value), info.value.where
 
-    alone = message()
-    assert "MuJoCo went unstable" in alone[0]
-    said = []
+    alone = {which: message(which) for which in rigs}
+    assert all("MuJoCo went unstable" in text for text, _ in alone.values())
+    assert alone["x"][0] != alone["z"][0]  # else a mix-up could not show
+    said = {which: [] for which in rigs}
 
-    def worker():
-        for _ in range(5):
-            said.append(message())
+    def worker(which):
+        for _ in range(12):
+            said[which].append(message(which))
 
-    threads = [threading.Thread(target=worker) for _ in range(2)]
+    threads = [threading.Thread(target=worker, args=(which,)) for which in rigs]
     for t in threads:
         t.start()
     for t in threads:
         t.join()
-    assert said == [alone] * 10
+    assert said == {which: [alone[which]] * 12 for which in rigs}
 
 
 def test_rig_tasks_group_the_points_that_share_a_swing():

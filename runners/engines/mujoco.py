@@ -26,7 +26,7 @@ current directory.  The Python bindings offer no way to redirect the file (no
 ``mju_setLogConfig``), so on import we install, only if no one else has, a legacy warning
 handler (``mujoco.set_mju_user_warning``) that forwards MuJoCo's warnings to the Python
 logger ``stokes_cradle.mujoco`` and keeps the last ones for :class:`EngineUnstable`
-messages; then nothing is written to the user's working directory.  This handler is
+messages (per thread: a run quotes its own); then nothing is written to the user's working directory.  This handler is
 process-global but stateless for physics (it only records text).
 
 ``EngineUnstable`` lives in :mod:`stokes_cradle.runners.errors` (shared by every engine).
@@ -37,6 +37,7 @@ import collections
 import logging
 import math
 import re
+import threading
 from typing import Sequence
 
 import mujoco
@@ -48,14 +49,24 @@ from stokes_cradle.scenes.mujoco_builder import contact_camera, rig_in_model_uni
 from stokes_cradle.scenes.rig import Rig
 
 log = logging.getLogger("stokes_cradle.mujoco")
-_LAST_WARNINGS: collections.deque = collections.deque(maxlen=8)
+_WARNINGS_OF_THREAD = threading.local()  # the compiled loop steps with the GIL released: one store a thread
 _CAM_POS = re.compile(r'pos="([^"]+)"')
 
 
 
 
+def _thread_warnings() -> collections.deque:
+    """The last MuJoCo warnings of the calling thread.  MuJoCo calls its warning callback
+    in the thread that steps, and a sweep's threads (or a verification twin on its own
+    thread) step at once: a run must quote its own warning, not another thread's."""
+    store = getattr(_WARNINGS_OF_THREAD, "store", None)
+    if store is None:
+        store = _WARNINGS_OF_THREAD.store = collections.deque(maxlen=8)
+    return store
+
+
 def _on_mujoco_warning(msg: str) -> None:
-    _LAST_WARNINGS.append(msg)
+    _thread_warnings().append(msg)
     log.warning("MuJoCo: %s", msg)
 
 
@@ -368,7 +379,8 @@ class MujocoStepper:
         names = {mujoco.mjtWarning.mjWARN_BADQPOS: "qpos", mujoco.mjtWarning.mjWARN_BADQVEL: "qvel",
                  mujoco.mjtWarning.mjWARN_BADQACC: "qacc"}
         which = [f"{names[w]} (dof {self.data.warning[w].lastinfo})" for w in _BAD if self.data.warning[w].number]
-        msg = _LAST_WARNINGS[-1] if _LAST_WARNINGS else "no MuJoCo message captured"
+        warnings = _thread_warnings()
+        msg = warnings[-1] if warnings else "no MuJoCo message captured"
         raise EngineUnstable(
             f"MuJoCo went unstable in the step from t={self._t:.9g} s (dt={dt:g} s) of rig "
             f"{self.rig.name!r}: bad {', '.join(which) or 'state'}; MuJoCo reset its state "
