@@ -56,16 +56,9 @@ def _json_arg(p):
 
 
 def _version_text() -> str:
-    from importlib import metadata
+    from stokes_cradle.runners.version import __version__, installed_versions
 
-    from stokes_cradle.runners.version import __version__
-
-    parts = []
-    for dist in ("mujoco-core", "pybullet", "rerun-sdk", "numpy", "scipy"):
-        try:
-            parts.append(f"{dist} {metadata.version(dist)}")
-        except metadata.PackageNotFoundError:
-            parts.append(f"{dist} missing")
+    parts = installed_versions(("mujoco-core", "pybullet", "rerun-sdk", "numpy", "scipy"))
     return f"cradle (stokes-cradle) {__version__}; python {sys.version.split()[0]}, {', '.join(parts)}"
 
 

@@ -111,7 +111,7 @@ class _Sizes:
 # ------------------------------------------------------------------ helpers
 def _machine() -> str:
     """CPU model, cores, load and the versions the figures depend on (one line)."""
-    from importlib import metadata
+    from stokes_cradle.runners.version import installed_versions
 
     cpu = "unknown CPU"
     try:
@@ -123,12 +123,7 @@ def _machine() -> str:
         load = "load %.2f %.2f %.2f" % os.getloadavg()
     except OSError:
         load = "load unknown"
-    versions = []
-    for dist in ("stokes-cradle", "mujoco-core", "pybullet", "numpy", "scipy"):
-        try:
-            versions.append(f"{dist} {metadata.version(dist)}")
-        except metadata.PackageNotFoundError:
-            versions.append(f"{dist} missing")
+    versions = installed_versions(("stokes-cradle", "mujoco-core", "pybullet", "numpy", "scipy"))
     return f"machine: {cpu}, {os.cpu_count()} cores, {load}; {', '.join(versions)}"
 
 
