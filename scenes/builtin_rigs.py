@@ -16,6 +16,7 @@ Gondret et al. 2002, Joseph et al. 2001), the wall at x0 from the sphere's surfa
 """
 from __future__ import annotations
 
+import functools
 import math
 
 from stokes_cradle.scenes.bodies import (Bridge, End, Film, PairSpec, RigDescription, Sphere, Start, Strings,
@@ -35,12 +36,17 @@ def _sphere_count(spec: SceneSpec) -> int:
 
 def _spheres(spec: SceneSpec, n: int) -> tuple[Sphere, ...]:
     """The striker (``striker_radius``/``striker_density`` if set) and n - 1 equal targets."""
-    material = spec["material"]
-    R = spec.radius
     R1 = spec.get("striker_radius")
     rho1 = spec.get("striker_density")
-    striker = Sphere("sphere_1", R if R1 is None else float(R1), material,
-                     density=None if rho1 is None else float(rho1))
+    return _sphere_line(spec["material"], spec.radius, None if R1 is None else float(R1),
+                        None if rho1 is None else float(rho1), n)
+
+
+@functools.lru_cache(maxsize=64)
+def _sphere_line(material: str, R: float, R1: float | None, rho1: float | None, n: int) -> tuple[Sphere, ...]:
+    """:func:`_spheres`, built (remembered: the spheres are frozen, a pure function of these
+    arguments, which a sweep's points mostly share)."""
+    striker = Sphere("sphere_1", R if R1 is None else R1, material, density=rho1)
     return (striker,) + tuple(Sphere(f"sphere_{k + 1}", R, material) for k in range(1, n))
 
 

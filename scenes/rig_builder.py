@@ -225,6 +225,7 @@ def clear_memos() -> None:
     static and moving stretch of the strings): `cradle bench` times a cold build with it."""
     for memo in (_max_release_speed, _moving_length, _stretched_length):
         memo.cache_clear()
+    _geometry_memo.clear()
 
 
 # ---------------------------------------------------------------- release checks
@@ -340,11 +341,51 @@ def film_arc_max(spec: SceneSpec) -> float:
 
 
 # ---------------------------------------------------------------- builders
+#: pendulum geometries remembered (:func:`_pendulum_rig`), at most this many
+GEOMETRY_MEMO_SIZE = 64
+_geometry_memo: dict = {}
+
+
+def _geometry_key(desc: RigDescription, rest: list) -> str:
+    """Everything :func:`_pendulum_geometry` reads of ``desc`` and ``rest``, as the ``repr`` of
+    the values (a float's repr is its exact value, so -0.0 and 0.0 differ): the rig's name,
+    strings, start, each sphere's name, radius, mass and velocity, and the rest centres."""
+    spheres = tuple((sp.name, sp.radius, sp.mass, sp.velocity) for sp in desc.spheres)
+    return repr((desc.name, desc.strings, desc.start, spheres, tuple(tuple(p) for p in rest)))
+
+
 def _pendulum_rig(desc: RigDescription, spec: SceneSpec | None, rest: list) -> Rig:
     """Spheres hanging at their rest centres ``rest`` (m), the striker (index 0) at the bottom
     of its arc at rest[0]; ``desc.strings`` per sphere (V = 2, single = 1).  Each sphere
     hangs at its own static stretch (its own mass); the striker's pivots are raised by its
-    moving stretch at v_imp (module docstring)."""
+    moving stretch at v_imp (module docstring).
+
+    The release checks (:func:`check_release`) run every time; the geometry
+    (:func:`_pendulum_geometry`, a pure function of :func:`_geometry_key`) is remembered:
+    a sweep's points that differ only in the film (``mu``, ``x_b``, ...) share it.  Each call gets its own Rig with its own ``meta`` dict (the
+    bodies and strings are frozen), so nothing a run or a builder changes reaches the memo."""
+    strings = desc.strings
+    L, s = float(strings.length), strings.spacing
+    if L <= 1.01 * s:
+        raise ParameterError(
+            f"parameter string_length={L:g} is not allowed: the V's pivots are {2 * s:g} m apart, "
+            f"so it must exceed {1.01 * s:.4g} m (unit: m)"
+        )
+    if desc.start.mode == "release" and spec is not None:
+        striker = desc.spheres[0]
+        check_release(spec, strings.per_sphere, s, striker.radius, striker.mass)
+    key = _geometry_key(desc, rest)
+    rig = _geometry_memo.get(key)
+    if rig is None:
+        rig = _pendulum_geometry(desc, rest)
+        if len(_geometry_memo) >= GEOMETRY_MEMO_SIZE:
+            _geometry_memo.clear()
+        _geometry_memo[key] = rig
+    return replace(rig, meta=dict(rig.meta))
+
+
+def _pendulum_geometry(desc: RigDescription, rest: list) -> Rig:
+    """:func:`_pendulum_rig`'s geometry, computed (the release angle solved)."""
     strings = desc.strings
     n_str, s = strings.per_sphere, strings.spacing
     L, k = float(strings.length), float(strings.stiffness)
@@ -352,11 +393,6 @@ def _pendulum_rig(desc: RigDescription, spec: SceneSpec | None, rest: list) -> R
     R, M = striker.radius, striker.mass
     v = desc.start.speed
     start = desc.start.mode
-    if L <= 1.01 * s:
-        raise ParameterError(
-            f"parameter string_length={L:g} is not allowed: the V's pivots are {2 * s:g} m apart, "
-            f"so it must exceed {1.01 * s:.4g} m (unit: m)"
-        )
     statics = [stretched_length(L, k, n_str, s, sp.mass * G) for sp in desc.spheres]
     d_static = statics[0]
     h_static = arm(d_static, s)
@@ -367,8 +403,6 @@ def _pendulum_rig(desc: RigDescription, spec: SceneSpec | None, rest: list) -> R
     z_piv = [h_move + rest[0][2]] + [arm(d, s) + p[2] for d, p in zip(statics[1:], rest[1:])]
 
     if start == "release":
-        if spec is not None:
-            check_release(spec, n_str, s, R, M)
         phi, d_rel, _ = release_angle(L, k, n_str, s, M, G, v)
         h_rel = arm(d_rel, s)
         p1 = (rest[0][0] - h_rel * math.sin(phi), rest[0][1], z_piv[0] - h_rel * math.cos(phi))

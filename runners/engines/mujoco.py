@@ -38,6 +38,7 @@ import logging
 import math
 import re
 import threading
+from array import array
 from typing import Sequence
 
 import mujoco
@@ -114,6 +115,7 @@ class MujocoStepper:
                                   for st in rig.strings)
         self._camera = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, "contact")
         self._mj_step = mujoco.mj_step
+        self._last_start = self._written = None  # what the last reset wrote (reset)
         self._start(rig)
 
     def _start(self, rig: Rig) -> None:
@@ -152,14 +154,22 @@ class MujocoStepper:
         keyframe (and the viewer's contact camera) are rewritten in model units exactly as
         the builder writes them, the constants at ``qpos0`` recomputed (``mj_setConst``, as the compiler does) and the
         timestep restored; then :meth:`_start` (module stepper_cache docstring: the model
-        then equals a fresh compile's but for the viewer's ``stat.center``)."""
+        then equals a fresh compile's but for the viewer's ``stat.center``).  A rig that
+        starts where the last reset put the model (a sweep's points differing only in the
+        film) skips the writes and ``mj_setConst``, which would change nothing
+        (:meth:`_holds`)."""
         m = self.model
         r = rig_in_model_units(rig, *self.units) if self._scaled else rig
         qpos, qvel = [], []
-        for i, sp in enumerate(r.spheres):
-            m.body_pos[i + 1] = sp.position
+        for sp in r.spheres:
             qpos += list(sp.position) + [1.0, 0.0, 0.0, 0.0]
             qvel += list(sp.velocity) + list(sp.angular_velocity)
+        m.opt.timestep = self._timestep0
+        if self._holds(qpos, qvel, r, rig.meta.get("start")):  # a rig of the same start as the last: the model is as a reset leaves it
+            self._start(rig)
+            return
+        for i, sp in enumerate(r.spheres):
+            m.body_pos[i + 1] = sp.position
         for sid, st in zip(self._pivot_sites, r.strings):
             m.site_pos[sid] = st.pivot
         m.qpos0[:] = qpos
@@ -169,9 +179,26 @@ class MujocoStepper:
         if self._camera >= 0:  # the viewer's contact camera sits at the first contact (the builder's own rule)
             cam = contact_camera(r, rig.name.startswith("oblique"))
             m.cam_pos[self._camera] = [float(c) for c in _CAM_POS.search(cam).group(1).split()]
-        m.opt.timestep = self._timestep0
         mujoco.mj_setConst(m, self.data)
+        self._written = self._start_arrays()
         self._start(rig)
+
+    def _start_arrays(self) -> tuple:
+        """The bytes of every model array a reset writes (:meth:`reset`)."""
+        m = self.model
+        return (m.body_pos.tobytes(), m.site_pos.tobytes(), m.qpos0.tobytes(), m.qpos_spring.tobytes(),
+                m.key_qpos.tobytes(), m.key_qvel.tobytes(), m.cam_pos.tobytes())
+
+    def _holds(self, qpos: list, qvel: list, r: Rig, start_mode) -> bool:
+        """The model already holds what a reset to ``r`` writes, to the bit: its start
+        (``qpos``, ``qvel``, the pivots; the bodies and the camera follow from them) is the
+        last reset's, and no array a reset writes was changed since (someone holding
+        ``model`` may write it).  Then the writes and ``mj_setConst`` (a function of them
+        and of what the geometry key fixes) would leave every value as it is."""
+        start = (array("d", qpos).tobytes(), array("d", qvel).tobytes(),
+                 array("d", [c for st in r.strings for c in st.pivot]).tobytes(), r.name, start_mode)
+        last, self._last_start = self._last_start, start
+        return last == start and self._written == self._start_arrays()
 
     # ---- Stepper face
     @property

@@ -73,20 +73,35 @@ def _hashable(v):
     return tuple(_hashable(x) for x in v) if isinstance(v, (list, tuple)) else v
 
 
+_texts: dict = {}
+
+
 def mujoco_key(rig: Rig, native: bool) -> tuple:
     """Geometry key of a MuJoCo stepper: the MJCF of :func:`_template` (module docstring),
     remembered per template (the template rig is a function of the fields in ``t``: every
     field of the rig, its spheres and strings but those the template zeroes; so equal ``t``
-    means equal MJCF, and a sweep pays ~30 us instead of the 0.3 ms of writing it)."""
+    means equal MJCF, and a sweep pays ~30 us instead of the 0.3 ms of writing it).
+
+    The text is also remembered by the identity of the rig's sphere and string tuples (with
+    the rig's other fields and ``native`` compared by value): the rig builder's geometry
+    memo hands the same tuples to a sweep's points that share a geometry, and a tuple of
+    frozen bodies cannot change while it lives (the memo holds it, so its id is not reused)."""
     from stokes_cradle.scenes.mujoco_builder import mjcf_from_rig
 
-    t = (native, _fields(rig, ("spheres", "strings", "meta", "description")), tuple(_fields(sp, _STATE) for sp in rig.spheres),
-         tuple(_fields(st, ("pivot",)) for st in rig.strings))
+    own = (native, _fields(rig, ("spheres", "strings", "meta", "description")))
+    at = (id(rig.spheres), id(rig.strings))
+    hit = _texts.get(at)
+    if hit is not None and hit[0] is rig.spheres and hit[1] is rig.strings and hit[2] == own:
+        return ("mujoco", native, hit[3])
+    t = (own, tuple(_fields(sp, _STATE) for sp in rig.spheres), tuple(_fields(st, ("pivot",)) for st in rig.strings))
     text = _mjcf_of_template.get(t)
     if text is None:
         if len(_mjcf_of_template) > 64:
             _mjcf_of_template.clear()
         text = _mjcf_of_template[t] = mjcf_from_rig(_template(rig), native_contacts=native)
+    if len(_texts) >= 64:
+        _texts.clear()
+    _texts[at] = (rig.spheres, rig.strings, own, text)
     return ("mujoco", native, text)
 
 

@@ -56,14 +56,17 @@ def check_fixed_step(settings: NumericalSettings, rig) -> None:
             f"{STRING_OMEGA_DT / w:.3g} s), or --dt-policy adaptive")
 
 
-def _film_distance(pm, x0: float, v0: float) -> float:
+def _film_distance(pm, x0: float, v0: float, ceiling: bool = False) -> float:
     """Lower bound of the gap the striker pair must close before anything can settle (m):
     half the distance from x0 to the larger of the rebound gap at v0 and the gap where
-    pure lubrication has halved v0 (module docstring)."""
+    pure lubrication has halved v0 (module docstring).  ``ceiling``: the largest value it
+    can take, half the distance to the rebound gap, without the bisection."""
     X = pm.x_max
     x_reb = rebound_gap(pm, v0)[0]
     if x0 <= x_reb:
         return 0.0
+    if ceiling:
+        return 0.5 * (x0 - x_reb)
     target = 0.5 * v0 / pm.K if pm.K > 0.0 else math.inf
     if film_integral(x_reb, x0, X) <= target:
         x_end = x_reb
@@ -93,9 +96,11 @@ def _geometric_steps(r0: float, r1: float, f: float, c: float) -> float:
     return n
 
 
-def minimum_steps(spec, rig, models, settings: NumericalSettings, v_ref: float) -> dict:
+def minimum_steps(spec, rig, models, settings: NumericalSettings, v_ref: float, ceiling: bool = False) -> dict:
     """Lower bounds of the steps of each phase (module docstring): {'swing', 'film',
-    'contact', 'total'} plus what sets them ('dt_swing', 't_first', 'film_knob')."""
+    'contact', 'total'} plus what sets them ('dt_swing', 't_first', 'film_knob').
+    ``ceiling``: the film's distance D at its largest (:func:`_film_distance`), so the counts
+    are at least the lower bounds' (each grows with D), for less work."""
     from stokes_cradle.runners.rig.capillary import bridge_work
 
     fixed = settings.policy == "fixed"
@@ -108,7 +113,7 @@ def minimum_steps(spec, rig, models, settings: NumericalSettings, v_ref: float) 
     pm = models[0] if models else None
     if pm is not None and pm.kind == "wet" and t_left > 0.0:
         x0 = float(rig.meta.get("contact_gaps", {}).get((pm.i, pm.j), pm.x0))
-        D = _film_distance(pm, min(x0, pm.x_max), v_ref)
+        D = _film_distance(pm, min(x0, pm.x_max), v_ref, ceiling)
         V = math.sqrt(v_ref * v_ref + 2.0 * bridge_work(pm) / pm.m)
         T = min(D / V, t_left) if V > 0.0 else 0.0
         if fixed:
@@ -137,8 +142,13 @@ def check_step_budget(spec, rig, models, settings: NumericalSettings, v_ref: flo
     one line naming what makes it long and what would fit."""
     check_ranges(settings)
     check_fixed_step(settings, rig)
+    cap = settings.max_steps
+    # the counts at the film distance's ceiling are no smaller (every count grows with D, and
+    # rounding keeps the order): if they fit, the lower bounds fit, and the bisection is saved
+    if minimum_steps(spec, rig, models, settings, v_ref, ceiling=True)["total"] <= cap:
+        return
     est = minimum_steps(spec, rig, models, settings, v_ref)
-    n, cap = est["total"], settings.max_steps
+    n = est["total"]
     if n <= cap:
         return
     fixed = settings.policy == "fixed"

@@ -247,7 +247,8 @@ class _Kept:
                 if not plain or old is None or not old[0]:
                     self.usable = False  # an object replaced, or a new attribute: not looked into
                     continue
-                changed[k] = (old[1], v1, _copier(v1))
+                v0 = old[1]
+                changed[k] = (v0, v1, _copier(v1), type(v0), repr(v0))  # (v0's type and repr: for _fits)
             self.attrs.append(changed)
         import numpy as np
 
@@ -305,8 +306,9 @@ def _fits(kept: _Kept, rig_run, conts):
     missing = object()
     for obj, changed in zip(conts, kept.attrs):
         get = obj.get if isinstance(obj, dict) else (lambda k, d, o=obj: getattr(o, k, d))
-        for k, (v0, _v1, _m) in changed.items():
-            if not _same(get(k, missing), v0):
+        for k, (v0, _v1, _m, t0, r0) in changed.items():
+            v = get(k, missing)  # _same(v, v0), v0's repr made once
+            if not (v is v0 or (type(v) is t0 and repr(v) == r0)):
                 return None
     if not (_struct_bytes(rig_run.compiled.run)[kept.struct_at] == kept.struct_before).all():
         return None
@@ -330,7 +332,7 @@ def _apply(kept: _Kept, rig_run, conts, mj) -> None:
     import mujoco
 
     for obj, changed in zip(conts, kept.attrs):
-        for k, (_v0, v1, copier) in changed.items():
+        for k, (_v0, v1, copier, _t0, _r0) in changed.items():
             value = v1 if copier is None else copier(v1)  # lists are changed in place later: each branch its own
             if isinstance(obj, dict):
                 obj[k] = value

@@ -333,6 +333,21 @@ class CompiledLoop:
 
 
 
+def _probe_once(stepper) -> tuple[bool, str]:
+    """:func:`loader.probe` of the stepper's mjModel/mjData, once per pair of them: a pooled
+    stepper keeps its model and data for life, and where the library sees their fields is
+    fixed by the two builds' struct layouts, so a pair that passed passes again (a
+    failure is probed again, every run)."""
+    model, data = stepper.model, stepper.data
+    seen = getattr(stepper, "layout_probed", None)
+    if seen is not None and seen[0] is model and seen[1] is data:
+        return True, ""
+    ok, why = loader.probe(model, data)
+    if ok:
+        stepper.layout_probed = (model, data)
+    return ok, why
+
+
 def compiled_loop(kernel, info, phys, policy, stepper, *, logging, log, **constants):
     """The run loop's hook: (a :class:`CompiledLoop` or None, the ``extra['kernel']``
     record {'loop': 'compiled' | 'python', 'note': why not compiled or where not,
@@ -360,7 +375,7 @@ def compiled_loop(kernel, info, phys, policy, stepper, *, logging, log, **consta
         why = layout.supported(phys.models) or ""
         ok = not why
     if ok and backend == "mujoco":
-        ok, why = loader.probe(stepper.model, stepper.data)
+        ok, why = _probe_once(stepper)
         if ok and (stepper.model.nq != 7 * phys.n or stepper.model.nv != 6 * phys.n):
             ok, why = False, f"a model of {stepper.model.nq} qpos / {stepper.model.nv} dofs (not free spheres only)"
     if not ok:
