@@ -42,6 +42,11 @@ def _spheres(spec: SceneSpec, n: int) -> tuple[Sphere, ...]:
                         None if rho1 is None else float(rho1), n)
 
 
+def clear_memos() -> None:
+    """Forget the remembered sphere lines (:func:`_spheres`)."""
+    _sphere_line.cache_clear()
+
+
 @functools.lru_cache(maxsize=64)
 def _sphere_line(material: str, R: float, R1: float | None, rho1: float | None, n: int) -> tuple[Sphere, ...]:
     """:func:`_spheres`, built (remembered: the spheres are frozen, a pure function of these

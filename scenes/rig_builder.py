@@ -70,7 +70,7 @@ import math
 from dataclasses import replace
 
 from stokes_cradle.scenes.bodies import V_HALF_SPACING, RigDescription, line_positions
-from stokes_cradle.scenes.builtin_rigs import description_from_spec, scene_meta
+from stokes_cradle.scenes.builtin_rigs import clear_memos as clear_sphere_memos, description_from_spec, scene_meta
 from stokes_cradle.scenes.params import ParameterError
 from stokes_cradle.scenes.rig import WALL_MASS_FACTOR, WALL_RADIUS_FACTOR, Rig, SphereBody, StringSpec
 from stokes_cradle.scenes.roots import bisect_root, brent_root, ellipk
@@ -222,10 +222,12 @@ def _moving_length(L, k, n, s, M, g, v):
 
 def clear_memos() -> None:
     """Forget every remembered value of the rig geometry (the largest release speed, the
-    static and moving stretch of the strings): `cradle bench` times a cold build with it."""
+    static and moving stretch of the strings, the pendulum geometries, the built-in sphere
+    lines): `cradle bench` times a cold build with it."""
     for memo in (_max_release_speed, _moving_length, _stretched_length):
         memo.cache_clear()
     _geometry_memo.clear()
+    clear_sphere_memos()
 
 
 # ---------------------------------------------------------------- release checks

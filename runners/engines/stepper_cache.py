@@ -160,10 +160,11 @@ def release(stepper) -> bool:
 
 
 def clear() -> None:
-    """Destroy every idle stepper."""
+    """Destroy every idle stepper and forget the keys remembered by identity."""
     with _lock:
         steppers = list(_idle.values())
         _idle.clear()
+    _texts.clear()
     for s in steppers:
         s.destroy()
 
