@@ -190,7 +190,8 @@ class EventGuards:
         """Find the step that lands on the earliest event.  ``trial(dt)`` restores the
         engine, steps it by dt and returns (state, kinematics); (dt0, G1) is the rejected
         first trial.  Returns (dt, state, kinematics) of the accepted trial, the engine
-        left in that state."""
+        left in that state.  (The compiled loop restates it in
+        runners/engines/native/cradle_locate.c for MuJoCo: change both together.)"""
         a, fa = 0.0, G0 + 0.5
         b, fb = dt0, G1 + 0.5
         safe = 0.0  # longest trial that crossed nothing (G >= 0)

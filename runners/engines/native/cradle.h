@@ -14,7 +14,7 @@
 
 #include <stdint.h>
 
-#define CR_LAYOUT 3          /* bump on any change of the structs below */
+#define CR_LAYOUT 4          /* bump on any change of the structs below */
 #define CR_PI 3.14159265358979323846  /* rounds to math.pi */
 #define CR_MAX_BODIES 8
 #define CR_MAX_PAIRS 8
@@ -169,6 +169,14 @@ typedef struct {
     int32_t rg_has[CR_MAX_PAIRS], rg_crit[CR_MAX_PAIRS];
     double rg_v[CR_MAX_PAIRS], rg_x[CR_MAX_PAIRS], rg_el[CR_MAX_PAIRS];
     double *log_rows;                     /* log_cap rows of log_row doubles */
+    /* r5-locate: the located step in C (cradle_locate.c, events.py EventGuards.locate) */
+    int32_t locate_on, loc_hit;           /* a crossed step is located here (MuJoCo); the iteration's hit for its trials */
+    int32_t loc_max_trials, loc_pad;      /* events.MAX_TRIALS */
+    int64_t loc_rejected, loc_located, loc_unlocated;  /* EventGuards' counters, since Python last took them */
+    int64_t loc_steps;                    /* steps located here, since Python last took them */
+    double loc_G1;                        /* G after the step just taken (< -1: crossed) */
+    cr_rt rt_retry[CR_MAX_PAIRS];         /* the runtimes before the step's forces (PairPhysics.retry_token) */
+    /* end r5-locate */
 } cr_run;
 
 /* a log row: t, positions (3 per body), spins (3 per body, if run->spins), then per pair
@@ -222,5 +230,14 @@ void cr_guards_start(cr_run *run, const cr_kin *kin, const double *vstar);
 void cr_post_impulse_speeds(const cr_run *run, const cr_kin *kin, const double *imp, double *out);
 double cr_guards_value(cr_run *run, const cr_kin *kin1);
 void cr_after_step(cr_run *run);         /* RotatingPairs.after_step on run->st -> run->st1 */
+/* r5-locate: the located step (cradle_locate.c); a trial steps the engine by dt from the step's
+ * snapshot and gives G there: 1 = stepped, 0 = the engine failed, -1 = its forces are not taken here */
+typedef int (*cr_trial_fn)(cr_run *run, double dt, double *G);
+void cr_kernel_commit(cr_run *run);      /* the accepted step: PairPhysics.commit, st <- st1, steps + 1 */
+void cr_kernel_log_row(cr_run *run);     /* (re)write the log row of the step being taken */
+void cr_locate_prepare(cr_run *run);     /* before the step's forces */
+void cr_locate_retry(cr_run *run);       /* before a trial's forces */
+double cr_locate_g0(cr_run *run);
+int cr_locate(cr_run *run, cr_trial_fn trial);  /* 1 accepted (st1), 0 unstable, -1 hand back as crossed */
 
 #endif

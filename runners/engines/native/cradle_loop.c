@@ -10,7 +10,9 @@
  * cr_kernel_after does the rotating-frame step of the turning pairs (after_step), evaluates
  * the guards at the new state and, if the step crossed an event (G < -1), puts the
  * runtimes back (the driver restores the engine) and returns 0: Python then retakes the
- * iteration and locates the event (runners/rig/events.py); else it commits the step.
+ * iteration and locates the event (runners/rig/events.py); on MuJoCo it returns 2 instead
+ * and the driver locates the event itself (cradle_locate.c); else it commits the step
+ * (cr_kernel_commit).
  *
  * A state is quiet when the Python iteration at it changes no film or contact state,
  * delivers no impulse, engages no pair, fires no event, does not settle and does not stop;
@@ -311,6 +313,7 @@ int cr_kernel_begin(cr_run *run) {
         }
         run->dt = cr_choose(run, run->kin, vs);
         cr_guards_start(run, run->kin, vs);
+        cr_locate_prepare(run);
         q = cr_forces(run, run->dt);
         run->hit = 0;
         if (!q) return hand_back(run, CR_UNSUPPORTED);
@@ -348,6 +351,7 @@ int cr_kernel_begin(cr_run *run) {
     if (run->steps >= run->max_steps) return hand_back(run, CR_STEPS);
     run->dt = cr_choose(run, run->kin, NULL);
     cr_guards_start(run, run->kin, NULL);
+    cr_locate_prepare(run);
     if (!cr_forces(run, run->dt)) return hand_back(run, CR_UNSUPPORTED);
     if (run->logging) log_row(run);
 prepared:
@@ -371,17 +375,26 @@ prepared:
 }
 
 int cr_kernel_after(cr_run *run) {
-    int k;
     if (!run->coasting) {
         cr_after_step(run);
         if (run->n_guards) {
             cr_kinematics(run, &run->st1, run->kin1);
-            if (cr_guards_value(run, run->kin1) < -1.0) {
+            run->loc_G1 = cr_guards_value(run, run->kin1);
+            if (run->loc_G1 < -1.0) {
+                if (run->locate_on) return 2; /* the driver locates the event (cradle_locate.c) */
                 cr_kernel_restore(run);
                 run->reason = CR_CROSSED;
                 return 0;
             }
         }
+    }
+    cr_kernel_commit(run);
+    return 1;
+}
+
+void cr_kernel_commit(cr_run *run) {
+    int k;
+    if (!run->coasting) {
         /* PairPhysics.commit */
         for (k = 0; k < run->n_pairs; k++) {
             cr_rt *r = &run->rt[k];
@@ -399,8 +412,9 @@ int cr_kernel_after(cr_run *run) {
     }
     memcpy(&run->st, &run->st1, sizeof(cr_state));
     run->steps++;
-    return 1;
 }
+
+void cr_kernel_log_row(cr_run *run) { log_row(run); }
 
 /* ---------------------------------------------------------------- layout */
 int cr_layout(void) { return CR_LAYOUT; }

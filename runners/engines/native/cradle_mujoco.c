@@ -4,8 +4,9 @@
  * qpos/qvel/time when the step may be rejected (MujocoStepper.snapshot), write xfrc_applied
  * (push_flat), set the timestep and call the wheel's mj_step (MujocoStepper.step, with its
  * reset detector), read qpos/qvel (MujocoStepper.state), the kernel after the step (the
- * turning pairs' rotating frame, the event guards: a crossed event restores the snapshot,
- * MujocoStepper.restore, and hands back), the turning pairs' bodies written back
+ * turning pairs' rotating frame, the event guards: a crossed event is located here by
+ * trial steps from the snapshot, cradle_locate.c, and the located step committed), the
+ * turning pairs' bodies written back
  * (set_linear_state), until Python is needed or the step budget (or the log buffer) is
  * used up.  The state the loop carries is the kernel's (SI, with the rotating-frame
  * corrections as computed), as the Python loop carries after_step's, never re-read.  Only public mjModel/mjData fields of the headers
@@ -138,9 +139,45 @@ static void mj_set_bodies(cr_run *run) {
     }
 }
 
+/* a trial of the located step (run_loop._TrialStep; cradle_locate.c): back to the snapshot,
+ * the retry fields back, the iteration's forces for dt (the log row rewritten with them), the
+ * step, the rotating frame, G at the new state */
+static int mj_trial(cr_run *run, double dt, double *G) {
+    int ok;
+    mj_restore(run);
+    cr_locate_retry(run);
+    run->dt = dt;
+    ok = cr_forces(run, dt);
+    run->hit = 0;
+    if (!ok) return -1;
+    if (run->logging) cr_kernel_log_row(run);
+    if (!mj_push_step(run)) return 0;
+    mj_read_state(run, &run->st1);
+    cr_after_step(run);
+    cr_kinematics(run, &run->st1, run->kin1);
+    *G = cr_guards_value(run, run->kin1);
+    return 1;
+}
+
+/* the step crossed an event: locate it (1: the located step committed), or hand back (0) */
+static int mj_locate(cr_run *run) {
+    int q = cr_locate(run, mj_trial);
+    if (q > 0) {
+        cr_kernel_commit(run);
+        return 1;
+    }
+    if (q < 0) { /* a trial the kernel does not take: Python retakes the iteration and locates it */
+        cr_kernel_restore(run);
+        mj_restore(run);
+        run->reason = CR_CROSSED;
+    }
+    return 0;
+}
+
 int cr_mj_advance(cr_run *run, int64_t budget) {
     int64_t n = 0;
     while (n < budget) {
+        int after;
         if (!cr_kernel_begin(run)) return (int)n;
         if (run->n_guards) mj_snapshot(run);
         if (!mj_push_step(run)) {
@@ -148,7 +185,9 @@ int cr_mj_advance(cr_run *run, int64_t budget) {
             return (int)n;
         }
         mj_read_state(run, &run->st1);
-        if (!cr_kernel_after(run)) {
+        after = cr_kernel_after(run);
+        if (after == 2 && !mj_locate(run)) return (int)n;
+        if (!after) {
             mj_restore(run);
             return (int)n;
         }

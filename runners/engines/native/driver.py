@@ -5,8 +5,9 @@
 deliver no impulse, fire no event and not stop: the free-flight fast path while the loop
 would take it, the films (staggered lubrication, films sharing a sphere solved together),
 the dry contacts between their touch and separation, the turning pairs advanced in their
-rotating frame, the event guards of every step (a step that would cross an event is undone
-and handed back, so that Python locates it), the settled test, the dt policy and the log
+rotating frame, the event guards of every step (a step that would cross an event is
+located by trial steps in C on MuJoCo, ``cradle_locate.c``; on PyBullet it is undone and
+handed back, so that Python locates it), the settled test, the dt policy and the log
 rows - until it needs Python: then it hands back the state at which the Python loop takes
 the iteration with its own code (events, impulses, the end of the run, failures), and is
 called again at the next iteration.  The run's pair runtimes, ``PairPhysics``' step
@@ -49,6 +50,7 @@ class CompiledLoop:
 
     def __init__(self, phys, policy, stepper, *, backend, events, coast, log, spins, halves, e_max, t_max, max_steps,
                  scene, settle_speed, beta_stop, strings):
+        from stokes_cradle.runners.rig.events import MAX_TRIALS
         from stokes_cradle.runners.rig.outcomes import ARREST_G_TOL
 
         self.lib = loader.library()
@@ -64,6 +66,9 @@ class CompiledLoop:
             setattr(r, name, getattr(s, name))
         r.v_ref, r.v_arrest, r.arrest_g_tol = phys.v_ref, phys.v_arrest, ARREST_G_TOL
         r.ev_tol = events.tol
+        # a step that crosses an event is located in C (cradle_locate.c) where C steps the engine
+        self.events = events
+        r.locate_on, r.loc_max_trials = backend == "mujoco", MAX_TRIALS
         r.e_max, r.t_max, r.settle_speed, r.beta_stop = e_max, t_max, settle_speed, beta_stop
         r.max_steps = max_steps
         for b, (hM, hI) in enumerate(halves):
@@ -171,6 +176,8 @@ class CompiledLoop:
     def _leave(self, n: int) -> None:
         r, phys = self.run, self.phys
         self.reason = layout.REASONS[r.reason]
+        if r.loc_rejected:
+            self._take_located()
         if self.backend == "mujoco" and r.dt_cur:  # the timestep set for a step that was then undone stays set
             self.stepper.timestep_set(r.dt_cur, r.dtm)
         if n == 0 and r.reason != layout.UNSTABLE:
@@ -201,6 +208,18 @@ class CompiledLoop:
             self._n_cache = n_cache
         if self.backend == "mujoco":
             self.stepper.stepped_elsewhere(r.t, r.tm)
+
+    def _take_located(self) -> None:
+        """The located steps C took since the last hand-back: their cost into the run's
+        EventGuards counters (as if ``EventGuards.locate`` had run), their number into the
+        ``extra['kernel']`` record (``located_steps``)."""
+        r, ev = self.run, self.events
+        ev.rejected += r.loc_rejected
+        ev.located += r.loc_located
+        ev.unlocated += r.loc_unlocated
+        if self.record is not None:
+            self.record["located_steps"] += r.loc_steps
+        r.loc_rejected = r.loc_located = r.loc_unlocated = r.loc_steps = 0
 
     def state(self) -> BodyState:
         """The BodyState the kernel holds (the last accepted step's, corrected by the rotating
@@ -252,9 +271,10 @@ class CompiledLoop:
         ``resume`` = (kin, impulses, hit): the Python loop took the film states and rebound
         impulses of the iteration at ``st`` (``kin`` as transitions left it); the kernel
         takes the rest of that iteration - dt, guards, forces, the step - and goes on.  If
-        that step would cross an event (or is one the kernel does not take), nothing is
-        changed and it returns (0, st, 'crossed' / 'unsupported'): the Python loop takes the
-        step itself and locates the event."""
+        that step would cross an event, MuJoCo: the kernel locates it (its trials hold the
+        iteration's impulses); PyBullet, or a step the kernel does not take: nothing is
+        changed and it returns (0, st, 'crossed' / 'unsupported'), and the Python loop takes
+        the step itself and locates the event."""
         self._enter(st, steps, resume)
         r = self.run
         total = 0
@@ -370,5 +390,6 @@ def compiled_loop(kernel, info, phys, policy, stepper, *, logging, log, **consta
         return None, {"loop": "python", "note": why}
     loop = CompiledLoop(phys, policy, stepper, backend=backend, log=log if logging else None, **constants)
     loop.record = {"loop": "compiled", "note": "MuJoCo stepped from C" if backend == "mujoco"
-                   else "PyBullet stepped from Python, the pair physics in C", "compiled_steps": 0}
+                   else "PyBullet stepped from Python, the pair physics in C", "compiled_steps": 0,
+                   "located_steps": 0}
     return loop, loop.record

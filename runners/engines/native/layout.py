@@ -19,7 +19,7 @@ import ctypes as C
 from stokes_cradle.runners.rig.film import AGGLOMERATED, APPROACH, REBOUND, SEPARATED
 from stokes_cradle.runners.rig.lubrication import SIX_PI
 
-LAYOUT = 3
+LAYOUT = 4
 MAX_BODIES = 8
 MAX_PAIRS = 8
 MAX_GUARDS = 3 * MAX_PAIRS
@@ -132,7 +132,13 @@ class Run(C.Structure):
                    ("snap_t", _D), ("backup_dt_prev", _D), ("backup_dt_accepted", _D)]
                 + _ints("backup_s_hold", "backup_head_on_checked", "log_row", "rg_init")
                 + [("rg_has", _I * MAX_PAIRS), ("rg_crit", _I * MAX_PAIRS), ("rg_v", _D * MAX_PAIRS),
-                   ("rg_x", _D * MAX_PAIRS), ("rg_el", _D * MAX_PAIRS), ("log_rows", C.POINTER(_D))])
+                   ("rg_x", _D * MAX_PAIRS), ("rg_el", _D * MAX_PAIRS), ("log_rows", C.POINTER(_D))]
+                # r5-locate: the located step in C (cradle_locate.c)
+                + _ints("locate_on", "loc_hit", "loc_max_trials", "loc_pad")
+                + [("loc_rejected", C.c_int64), ("loc_located", C.c_int64), ("loc_unlocated", C.c_int64),
+                   ("loc_steps", C.c_int64), ("loc_G1", _D), ("rt_retry", Rt * MAX_PAIRS)]
+                # end r5-locate
+                )
 
 
 def sizes() -> dict:
