@@ -7,7 +7,12 @@ restitution, 1 % in theta_R), each against a tight reference computed here (the 
 refined 2**6, unverified; 2**5 with ``--quick``).  Printed: outcome, steps and wall time
 of each, the true velocity error (max over spheres and components / v_imp) and, for
 oblique pairs, the theta_R error; the verified run's estimate and level; and the wall
-ratio verified/default (the overhead of the estimate).  A second table
+ratio verified/default (the overhead of the estimate).  Column ``companion``: a cheaper
+estimate of the *default's* error considered for issue 22 item 3 - a companion run one
+level coarser (level -1, the policy coarsened 2x) beside the default, E = 3 |L0 - L-1| as
+the two-level rule of runners/rig/accuracy.py, half the twin's steps - against the
+default's true error (docs/accuracy.md: it fails to bound where level -1's settings are
+clamped at the end of their ranges or out of the asymptotic range).  A second table
 (:mod:`stokes_cradle.runners.bench.accuracy_split`) splits the twin's difference into the
 swing's and the event windows' parts (why a prefix-sharing twin would not estimate the same
 error, docs/accuracy.md).  Measured, never asserted.
@@ -63,23 +68,27 @@ def section_h(sz, out) -> None:
             t = time.perf_counter()
             execute(spec, "mujoco", twin_thread=True)  # the same runs, the twin on a second thread
             w_p = time.perf_counter() - t
+            coarse = run(spec, "mujoco", refined(None, -1))
         except Exception as exc:  # noqa: BLE001 - one failed point never stops the bench
-            rows.append([label, "ERROR", f"{type(exc).__name__}: {str(exc)[:70]}"] + [""] * 10)
+            rows.append([label, "ERROR", f"{type(exc).__name__}: {str(exc)[:70]}"] + [""] * 11)
             continue
         (ed, thd), (ev, thv) = _errors(d, ref, v_ref), _errors(v, ref, v_ref)
         a = v.accuracy
+        companion = 3.0 * _errors(d, coarse, v_ref)[0]
         fmt = lambda x: "-" if x is None or not math.isfinite(x) else f"{x:.2g}"  # noqa: E731
         rows.append([label, f"{d.outcome}/{ref.outcome}", f"{d.steps}", f"{w_d:.3f}", f"{ed:.1e}", fmt(thd),
                      f"{v.outcome} L{a['reported_level']}{'' if a['converged'] else ' NOT CONV.'}",
                      f"{a['cost']['steps']}", f"{w_v:.3f}", f"{ev:.1e} / {a['velocity_error']:.1e}",
-                     f"{fmt(thv)} / {fmt(a['theta_R_error_deg'])}", f"{w_v / w_d:.1f}", f"{w_p / w_d:.1f}"])
+                     f"{fmt(thv)} / {fmt(a['theta_R_error_deg'])}", f"{w_v / w_d:.1f}", f"{w_p / w_d:.1f}",
+                     f"{companion:.1e} {'>=' if companion >= ed else '< '} {ed:.1e}"])
     out("  columns: default (outcome/reference, steps, wall s, err, dth); verified (outcome and level, steps "
         "of all levels, wall s, err / estimate, dth / estimate); wall verified/default, and with the twin on a "
-        "second thread (sc.run(..., twin_thread=True))/default")
+        "second thread (sc.run(..., twin_thread=True))/default; companion: 3 |L0 - L-1| (one level coarser) against "
+        "the default's err (>= bounds it)")
     from stokes_cradle.runners.bench.tables import print_table
 
     print_table(["point", "default", "steps", "wall", "err", "dth", "verified", "steps", "wall", "err / est",
-            "dth / est", "ratio", "thread"], rows, out)
+            "dth / est", "ratio", "thread", "companion"], rows, out)
     from stokes_cradle.runners.bench.accuracy_split import twin_split
 
     lead = ("hmu_cs_tk 1.0 m/s mu 10", "stokes-cradle", "hmu_cs_tk", {"v_imp": 1.0, "mu": 10.0})
