@@ -206,7 +206,7 @@ def _mj_state(stepper):
     import mujoco
     import numpy as np
 
-    what = mujoco.mjtState.mjSTATE_INTEGRATION
+    what = int(mujoco.mjtState.mjSTATE_INTEGRATION)  # (the bindings take the enum ~15x slower than its int)
     out = np.empty(mujoco.mj_stateSize(stepper.model, what))
     mujoco.mj_getState(stepper.model, stepper.data, out, what)
     return out
@@ -341,5 +341,5 @@ def _apply(kept: _Kept, rig_run, conts, mj) -> None:
     _struct_bytes(rig_run.compiled.run)[kept.struct_at] = kept.struct_after
     mj[kept.mj_at] = kept.mj_after
     st = rig_run.stepper
-    mujoco.mj_setState(st.model, st.data, mj, mujoco.mjtState.mjSTATE_INTEGRATION)
+    mujoco.mj_setState(st.model, st.data, mj, int(mujoco.mjtState.mjSTATE_INTEGRATION))
     st.model.opt.timestep = kept.timestep[1]
