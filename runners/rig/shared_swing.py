@@ -83,7 +83,20 @@ def for_run(rig_run) -> "Branch | None":
 
 
 # ---------------------------------------------------------------- plain values
+#: exact types that are plain and immutable (the fast paths of _plain and _mutable; their
+#: subclasses take the general tests)
+_SCALARS = frozenset((type(None), bool, int, float, str))
+
+
 def _plain(v) -> bool:
+    t = type(v)
+    if t in _SCALARS:
+        return True
+    if t is tuple or t is list:
+        for x in v:
+            if type(x) not in _SCALARS and not _plain(x):
+                return False
+        return True
     if v is None or isinstance(v, (bool, int, float, str, enum.Enum)):
         return True
     if isinstance(v, (tuple, list)):
@@ -103,6 +116,14 @@ def _same(a, b) -> bool:
 
 
 def _mutable(v) -> bool:
+    t = type(v)
+    if t in _SCALARS:
+        return False
+    if t is tuple:
+        for x in v:
+            if type(x) not in _SCALARS and _mutable(x):
+                return True
+        return False
     return isinstance(v, (list, dict, BodyState)) or (isinstance(v, tuple) and any(_mutable(x) for x in v))
 
 
@@ -167,27 +188,25 @@ def _leaves(obj, base: int, size: int) -> list[tuple[int, int]]:
 _LEAVES: dict = {}
 
 
-def _changed_leaves(struct, before: bytes, after: bytes) -> list[tuple[int, int, bytes, bytes]]:
-    """(offset, size, bytes before, bytes after) of every scalar of ``struct`` that differs
-    (its leaves found once per struct type: ~6 ms for the compiled loop's ``Run``)."""
+def _changed_bytes(struct, before: bytes, after: bytes):
+    """The offsets (ascending, an index array) of every byte of every scalar of ``struct``
+    that differs between ``before`` and ``after`` (a scalar changed in one byte is taken
+    whole; its leaves found once per struct type: ~6 ms for the compiled loop's ``Run``)."""
     import numpy as np
 
     t = type(struct)
     if t not in _LEAVES:
         leaves = _leaves(struct, 0, C.sizeof(struct))
-        owner = np.full(C.sizeof(t), -1, dtype=np.int64)  # the leaf each byte belongs to (padding: none)
+        owner = np.zeros(C.sizeof(t), dtype=np.intp)  # 1 + the leaf each byte belongs to (0: padding)
         for k, (o, n) in enumerate(leaves):
-            owner[o:o + n] = k
+            owner[o:o + n] = k + 1
         _LEAVES[t] = (leaves, owner)
     leaves, owner = _LEAVES[t]
     diff = np.frombuffer(before, dtype=np.uint8) != np.frombuffer(after, dtype=np.uint8)
-    out = []
-    for k in np.unique(owner[diff]):
-        if k < 0:
-            continue
-        o, n = leaves[k]
-        out.append((o, n, before[o:o + n], after[o:o + n]))
-    return out
+    changed = np.zeros(len(leaves) + 1, dtype=bool)  # by leaf
+    changed[owner[diff]] = True
+    changed[0] = False
+    return changed[owner].nonzero()[0].astype(np.intp)
 
 
 # ---------------------------------------------------------------- a run's state
@@ -223,6 +242,9 @@ class _Snapshot:
         for obj in conts:
             snap = {}
             for k, v in _attrs(obj).items():
+                if type(v) in _SCALARS:  # (no container is a scalar; _copy(v) is v)
+                    snap[k] = (True, v)
+                    continue
                 plain = id(v) not in inside and _plain(v)
                 snap[k] = (True, _copy(v)) if plain else (False, id(v))
             self.attrs.append(snap)
@@ -242,8 +264,10 @@ class _Kept:
             changed = {}
             for k, (plain, v1) in a.items():
                 old = b.get(k)
-                if old is not None and old[0] == plain and (_same(old[1], v1) if plain else old[1] == v1):
-                    continue  # unchanged
+                if old is not None and old[0] == plain:
+                    v0 = old[1]
+                    if v0 is v1 or (type(v0) is type(v1) and (repr(v0) == repr(v1) if plain else v0 == v1)):
+                        continue  # unchanged (_same for plain values, identity otherwise)
                 if not plain or old is None or not old[0]:
                     self.usable = False  # an object replaced, or a new attribute: not looked into
                     continue
@@ -252,9 +276,8 @@ class _Kept:
             self.attrs.append(changed)
         import numpy as np
 
-        leaves = _changed_leaves(rig_run.compiled.run, before.struct, after.struct)
         # the changed struct bytes as one index array, their bytes before and after
-        self.struct_at = np.array([o + b for o, n, _b, _a in leaves for b in range(n)], dtype=np.intp)
+        self.struct_at = _changed_bytes(rig_run.compiled.run, before.struct, after.struct)
         self.struct_before = np.frombuffer(before.struct, dtype=np.uint8)[self.struct_at].copy()
         self.struct_after = np.frombuffer(after.struct, dtype=np.uint8)[self.struct_at].copy()
         self.mj_at = (before.mj.view("u8") != after.mj.view("u8")).nonzero()[0]
