@@ -85,11 +85,11 @@ def label_of(column: str, scene: str | None = None) -> str:
 
 
 def _flatten(prefix: str, value: Any, out: dict[str, Any]) -> None:
-    if isinstance(value, Mapping):
+    if value is None or isinstance(value, (bool, int, float, str)):  # (first: most values; the Mapping test is slow)
+        out[prefix] = value
+    elif isinstance(value, Mapping):
         for k, v in value.items():
             _flatten(f"{prefix}.{k}", v, out)
-    elif value is None or isinstance(value, (bool, int, float, str)):
-        out[prefix] = value
     elif hasattr(value, "item") and getattr(value, "ndim", 1) == 0:
         out[prefix] = value.item()
     else:
