@@ -175,9 +175,11 @@ class SceneDef:
             values["v_imp"] = None
         elif "v_imp" in overrides and overrides["v_imp"] is not None:
             values["St"] = None
+        parsed = _parsed_base(self, preset) if not base else None
         for p in self.params:  # presets are checked too
             if values[p.name] is not None:
-                values[p.name] = p.parse(values[p.name])
+                values[p.name] = (parsed[p.name] if parsed is not None and p.name not in overrides
+                                  else p.parse(values[p.name]))
         if values.get("St") is None and "v_imp" in values and values.get("v_imp") is None:
             raise ParameterError("parameter v_imp is not set: give v_imp (m/s, > 0) or St (-, > 0)")
         if self.check is not None:
@@ -211,3 +213,30 @@ class SceneDef:
         raise ParameterError(
             f"parameter St={float(St):g} implies v_imp={v:.3g} m/s ({how}): allowed range "
             f"{v_param.allowed()}, i.e. {allowed}")
+
+
+#: (id of a SceneDef, preset) -> (the SceneDef, the preset's items, every default-or-preset
+#: value parsed): what :meth:`SceneDef.resolve` parses again for every point of a sweep
+_BASE_PARSED: dict = {}
+
+
+def _parsed_base(sdef: SceneDef, preset: str | None) -> dict | None:
+    """``p.parse`` of every parameter's default, or its preset's value, remembered per scene
+    and preset (a pure function of the frozen parameters and the preset's values, which are
+    compared by identity, so a preset changed in place is parsed afresh); None if one of
+    them fails to parse (resolve then parses each as before and raises where it did)."""
+    items = tuple(sdef.presets[preset].items()) if preset is not None else ()
+    hit = _BASE_PARSED.get((id(sdef), preset))
+    if (hit is not None and hit[0] is sdef and len(hit[1]) == len(items)
+            and all(a is c and b is d for (a, b), (c, d) in zip(hit[1], items))):
+        return hit[2]
+    values = {p.name: p.default for p in sdef.params}
+    values.update(items)
+    try:
+        parsed = {p.name: p.parse(values[p.name]) if values[p.name] is not None else None for p in sdef.params}
+    except ParameterError:
+        return None
+    if len(_BASE_PARSED) >= 64:
+        _BASE_PARSED.clear()
+    _BASE_PARSED[(id(sdef), preset)] = (sdef, items, parsed)
+    return parsed

@@ -109,3 +109,18 @@ def test_budget_ceiling_is_an_upper_bound(scene, preset, values, numerics):
     assert low["film"] > 0.0 or scene == "oblique-free"
     for phase in ("swing", "film", "contact", "total"):
         assert high[phase] >= low[phase], phase
+
+
+def test_resolve_parses_a_preset_changed_in_place_afresh(monkeypatch):
+    """The parsed defaults and preset values are remembered per scene and preset; a preset
+    changed in place is seen by the next resolve, and an override still wins."""
+    from stokes_cradle.scenes.catalog import SCENES
+
+    before = resolve("stokes-cradle", "hmu_cs_tk", {"v_imp": 0.8})
+    preset = SCENES["stokes-cradle"].presets["hmu_cs_tk"]
+    monkeypatch.setitem(preset, "x_b", "3e-6")  # a text: parsed like a preset's value
+    changed = resolve("stokes-cradle", "hmu_cs_tk", {"v_imp": 0.8})
+    assert changed["x_b"] == 3e-6 and before["x_b"] != 3e-6
+    assert resolve("stokes-cradle", "hmu_cs_tk", {"v_imp": 0.8, "x_b": 2e-6})["x_b"] == 2e-6
+    monkeypatch.undo()
+    assert dict(resolve("stokes-cradle", "hmu_cs_tk", {"v_imp": 0.8}).values) == dict(before.values)
