@@ -78,7 +78,7 @@ def _extension() -> Extension:
     inc = _mujoco_include()
     sources = [os.path.join(NATIVE, f) for f in ("cradle_kernels.c", "cradle_turning.c", "cradle_forces.c",
                                                      "cradle_events.c", "cradle_loop.c", "cradle_mujoco.c",
-                                                     "cradle_module.c")]
+                                                     "cradle_module.c", "cradle_fire.c")]
     macros = ([("CR_WITH_MUJOCO", "1")] if inc else []) + [("CR_SOURCE_HASH", f'"{source_hash(NATIVE)}"')]
     args = [] if sys.platform == "win32" else ["-O2", "-std=c11", "-ffp-contract=off", "-fno-fast-math",
                                                 "-Werror=implicit-function-declaration"]

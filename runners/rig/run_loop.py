@@ -183,13 +183,13 @@ class RigRun:
                                     (scene, settle_speed, beta_stop, strings)) if inject and not logging else None
         # the compiled loop takes every quiet iteration (the fast path's too, while this loop
         # would take it); Python the events, impulses, located steps and the end
-        # (docs/compiled-loop.md)
+        # (docs/compiled-loop.md); unlogged, the wet pairs' film events too (into self.events)
         from stokes_cradle.runners.engines.native.driver import compiled_loop
 
         self.compiled, self.kernel_used = compiled_loop(
             kernel, info, phys, policy, stepper, logging=logging, log=log, events=ev, coast=coast, spins=spins,
             halves=halves, e_max=e_max, t_max=t_max, max_steps=max_steps, scene=scene, settle_speed=settle_speed,
-            beta_stop=beta_stop, strings=strings)
+            beta_stop=beta_stop, strings=strings, fired_into=self.events)
         if self.compiled is not None:
             self.coast = None
         self.handed = False  # st is a state the compiled loop handed back: the Python iteration takes it
@@ -264,9 +264,12 @@ class RigRun:
         """The first iteration's quiet steps with a shared swing: the kept swing taken over,
         or stepped here and kept for the others (:mod:`.shared_swing`)."""
         branch, self.swing = self.swing, None
-        if not branch.take(self):
+        with self.compiled.events_handed_back():  # the swing ends at the first film contact
+            if not branch.take(self):
+                self._compiled_steps()
+                branch.keep(self)
+        if self.compiled.reason == "event":  # the kernel fires that contact itself where it can
             self._compiled_steps()
-            branch.keep(self)
 
     def _coast_steps(self) -> None:
         """The free-flight fast path (:func:`.free_flight.coast`) while it is worth trying."""

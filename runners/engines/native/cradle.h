@@ -14,7 +14,7 @@
 
 #include <stdint.h>
 
-#define CR_LAYOUT 3          /* bump on any change of the structs below */
+#define CR_LAYOUT 4          /* bump on any change of the structs below */
 #define CR_PI 3.14159265358979323846  /* rounds to math.pi */
 #define CR_MAX_BODIES 8
 #define CR_MAX_PAIRS 8
@@ -111,6 +111,25 @@ typedef struct {
     double x, n[3], v, ut[3];
 } cr_kin;
 
+/* r5-events: the events the kernel fires (cradle_fire.c), one code per detail text of
+ * runners/rig/film.py and impulses.py (runners/engines/native/fired.py formats them) */
+#define CR_EV_CAP 64
+#define CR_EV_DOUBLES 16
+enum {
+    CR_EV_FILM_CONTACT = 1,     /* approach: film contact (x, v, n, u_j - u_i) */
+    CR_EV_HELD = 2,             /* agglomerated: rebound reversed inside the rebound gap (x, v, x_reb) */
+    CR_EV_REBOUND_AGAIN = 3,    /* rebound of a stuck/rebounding/separated pair (x, v, x_reb, crit, film) */
+    CR_EV_REBOUND = 4,          /* rebound from approach (x, v, x_reb, crit) */
+    CR_EV_ARRESTED = 5,         /* agglomerated: approach arrested (x, v) */
+    CR_EV_SEPARATED = 6,        /* separated at x_f (x, v, u_j - u_i, n) */
+    CR_EV_STOPPED = 7,          /* agglomerated: rebound stopped (x, v) */
+    CR_EV_SEPARATED_STUCK = 8,  /* separated after sticking (x, v, u_j - u_i, n) */
+    CR_EV_REAPPROACH = 9,       /* approach: re-approach (x, v) */
+    CR_EV_FRESH = 10,           /* approach: fresh collision (x, v) */
+    CR_EV_CHAIN = 11,           /* rebound after a neighbour's impulse (x, v, x_reb, crit, engaged here, n, du) */
+    CR_EV_CHAIN_HARD = 12       /* hard-sphere collision after a neighbour's impulse (x, v, -, -, engaged here, n, du) */
+};
+
 /* a whole run: constants, the mutable loop state, the engine handles, I/O buffers */
 typedef struct {
     int32_t n_bodies, n_pairs, scene, strings;
@@ -169,6 +188,11 @@ typedef struct {
     int32_t rg_has[CR_MAX_PAIRS], rg_crit[CR_MAX_PAIRS];
     double rg_v[CR_MAX_PAIRS], rg_x[CR_MAX_PAIRS], rg_el[CR_MAX_PAIRS];
     double *log_rows;                     /* log_cap rows of log_row doubles */
+    /* r5-events: film events and rebound impulses fired in C (cradle_fire.c) for unlogged runs
+     * (fire_on), recorded here in order and replayed by driver.py; ev_mark: ev_n at the start
+     * of the iteration (cr_kernel_restore drops the iteration's events with its changes) */
+    int32_t fire_on, ev_n, ev_mark, ev_pad;
+    double ev[CR_EV_CAP][CR_EV_DOUBLES];  /* t, pair, kind code, then the kind's numbers (fired.py) */
 } cr_run;
 
 /* a log row: t, positions (3 per body), spins (3 per body, if run->spins), then per pair
@@ -222,5 +246,8 @@ void cr_guards_start(cr_run *run, const cr_kin *kin, const double *vstar);
 void cr_post_impulse_speeds(const cr_run *run, const cr_kin *kin, const double *imp, double *out);
 double cr_guards_value(cr_run *run, const cr_kin *kin1);
 void cr_after_step(cr_run *run);         /* RotatingPairs.after_step on run->st -> run->st1 */
+/* r5-events (cradle_fire.c): FilmStates._wet and the impulse chain fired in C; 0 = Python takes the iteration */
+int cr_fire_wet(cr_run *run, int k, double x, double v);
+int cr_fire_impulses(cr_run *run);
 
 #endif

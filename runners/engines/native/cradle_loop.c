@@ -177,6 +177,7 @@ static int transitions_quiet(cr_run *run) {
     int k;
     if (!run->head_on_checked) check_head_on(run);
     if (run->n_lub) cr_half_step_lags(run, kin, 0, lags);
+    for (k = 0; k < run->n_pairs; k++) run->imp[k] = 0.0;
     for (k = 0; k < run->n_pairs; k++) {
         const cr_pair *pm = &run->pair[k];
         cr_rt *r = &run->rt[k];
@@ -189,7 +190,11 @@ static int transitions_quiet(cr_run *run) {
         }
         if (pm->kind == CR_WET) {
             if (!engaged && !(x <= pm->x_range * (1.0 + 1e-5) && v > va)) continue;
-            if (!wet_quiet(run, k, pm, r, x, v)) return 0;
+            if (run->fire_on && !pm->tangential) { /* r5-events: the events fired here (cradle_fire.c) */
+                if (!cr_fire_wet(run, k, x, v)) return 0;
+            } else if (!wet_quiet(run, k, pm, r, x, v)) {
+                return 0;
+            }
         } else if (pm->kind == CR_DRY) {
             if (!dry_quiet(run, pm, r, x, v)) return 0;
         } else { /* hard */
@@ -197,6 +202,11 @@ static int transitions_quiet(cr_run *run) {
             if (r->film == CR_SEPARATED && x > 0.0 && v > va) r->film = CR_APPROACH;
         }
     }
+    for (k = 0; k < run->n_pairs; k++)
+        if (run->imp[k] != 0.0) { /* r5-events: rebound impulses fired: the simultaneous solve and the chain */
+            run->hit = 1;
+            return cr_fire_impulses(run);
+        }
     return 1;
 }
 
@@ -253,10 +263,12 @@ void cr_kernel_restore(cr_run *run) {
     run->s_hold = run->backup_s_hold;
     run->head_on_checked = run->backup_head_on_checked;
     if (!run->head_on_checked) run->head_on_valid = 0;
+    run->ev_n = run->ev_mark; /* r5-events: the iteration's events go with its changes */
 }
 
 static int hand_back(cr_run *run, int reason) {
     cr_kernel_restore(run);
+    run->hit = 0;
     run->reason = reason;
     return 0;
 }
@@ -305,6 +317,7 @@ int cr_kernel_begin(cr_run *run) {
         run->backup_dt_accepted = run->dt_accepted;
         run->backup_s_hold = run->s_hold;
         run->backup_head_on_checked = run->head_on_checked;
+        run->ev_mark = run->ev_n;
         if (run->hit) {
             cr_post_impulse_speeds(run, run->kin, run->imp, run->vpost);
             vs = run->vpost;
@@ -341,14 +354,24 @@ int cr_kernel_begin(cr_run *run) {
     run->backup_dt_accepted = run->dt_accepted;
     run->backup_s_hold = run->s_hold;
     run->backup_head_on_checked = run->head_on_checked;
+    run->ev_mark = run->ev_n;
+    run->hit = 0;
     q = transitions_quiet(run);
     if (q <= 0) return hand_back(run, q < 0 ? CR_UNSUPPORTED : CR_EVENT);
-    if (settled(run)) return hand_back(run, CR_SETTLED);
+    if (!run->hit && settled(run)) return hand_back(run, CR_SETTLED);
     if (st->t >= run->t_max) return hand_back(run, CR_TIME);
     if (run->steps >= run->max_steps) return hand_back(run, CR_STEPS);
-    run->dt = cr_choose(run, run->kin, NULL);
-    cr_guards_start(run, run->kin, NULL);
-    if (!cr_forces(run, run->dt)) return hand_back(run, CR_UNSUPPORTED);
+    if (run->hit) { /* r5-events: as a resumed iteration, from the post-impulse speeds */
+        cr_post_impulse_speeds(run, run->kin, run->imp, run->vpost);
+        run->dt = cr_choose(run, run->kin, run->vpost);
+        cr_guards_start(run, run->kin, run->vpost);
+    } else {
+        run->dt = cr_choose(run, run->kin, NULL);
+        cr_guards_start(run, run->kin, NULL);
+    }
+    q = cr_forces(run, run->dt);
+    run->hit = 0;
+    if (!q) return hand_back(run, CR_UNSUPPORTED);
     if (run->logging) log_row(run);
 prepared:
     if (run->n_strings) { /* PybulletStepper.step: the string forces from the state's positions */

@@ -21,10 +21,11 @@ everything outside looks exactly as if the Python loop had taken those steps.
 from __future__ import annotations
 
 import ctypes as C
+from contextlib import contextmanager
 from itertools import chain
 from time import perf_counter
 
-from stokes_cradle.runners.engines.native import layout, loader
+from stokes_cradle.runners.engines.native import fired, layout, loader
 from stokes_cradle.runners.engines.stepper import BodyState
 
 _OBLIQUE = ("oblique-pendulum", "oblique-free")
@@ -44,11 +45,12 @@ def availability(backend: str, native: bool) -> tuple[bool, str]:
 class CompiledLoop:
     """One run's compiled path (module docstring).  ``phys``: the run's PairPhysics;
     ``policy``: its DtPolicy; ``stepper``: the engine; ``events``: its EventGuards; ``coast``:
-    the run loop's free-flight fast path (:class:`~stokes_cradle.runners.rig.free_flight.FreeFlight`) or None; the rest are the run
-    loop's constants."""
+    the run loop's free-flight fast path (:class:`~stokes_cradle.runners.rig.free_flight.FreeFlight`) or None; ``fired_into``:
+    the run's event list, for an unlogged run whose wet pairs' film events the kernel fires
+    itself (:meth:`fire_events`); the rest are the run loop's constants."""
 
     def __init__(self, phys, policy, stepper, *, backend, events, coast, log, spins, halves, e_max, t_max, max_steps,
-                 scene, settle_speed, beta_stop, strings):
+                 scene, settle_speed, beta_stop, strings, fired_into=None):
         from stokes_cradle.runners.rig.outcomes import ARREST_G_TOL
 
         self.lib = loader.library()
@@ -114,6 +116,10 @@ class CompiledLoop:
                              if r.n_strings else self._forces)  # no strings: the load is the pair forces
         self.reason = ""
         self.unstable_message = ""
+        self._event_sink = None  # RigRun.events, once the kernel fires events itself (fire_events)
+        self._ev = (C.c_double * (layout.EV_DOUBLES * layout.EV_CAP)).from_buffer(r, layout.Run.ev.offset)
+        if fired_into is not None and log is None:
+            self.fire_events(fired_into)
         #: seconds spent stepping in the kernel (MuJoCo: in C; PyBullet: the kernel's step loop,
         #: engine calls included), and the steps taken there: what `cradle bench` section c
         #: sets against a bare engine step
@@ -168,9 +174,39 @@ class CompiledLoop:
             r.dt_cur = dt if dt is not None else 0.0
             r.dtm = dtm if dtm is not None else 0.0
 
+    def fire_events(self, sink: list) -> None:
+        """Let the kernel fire the wet pairs' film events and rebound impulses itself
+        (cradle_fire.c), the events appended to ``sink`` (the run's event list) in order as
+        the Python loop appends them: for unlogged runs (a logged run's ``log.event`` calls
+        interleave with its rows; they stay Python's)."""
+        self._event_sink = sink
+        self.run.fire_on = 1
+
+    @contextmanager
+    def events_handed_back(self):
+        """Inside: every event is handed back to Python again (a shared swing ends at the
+        first film contact, runners/rig/shared_swing.py)."""
+        on = self.run.fire_on
+        self.run.fire_on = 0
+        try:
+            yield
+        finally:
+            self.run.fire_on = on
+
+    def _replay_events(self) -> None:
+        """The events the kernel fired, into the run's list (:func:`.fired.replay`)."""
+        r, D = self.run, layout.EV_DOUBLES
+        flat = self._ev[:r.ev_n * D]
+        fired.replay([flat[a:a + D] for a in range(0, len(flat), D)], self.phys, self._event_sink)
+        if self.record is not None:
+            self.record["events_fired"] += r.ev_n
+        r.ev_n = 0
+
     def _leave(self, n: int) -> None:
         r, phys = self.run, self.phys
         self.reason = layout.REASONS[r.reason]
+        if self.record is not None:
+            self.record["hand_backs"] += 1
         if self.backend == "mujoco" and r.dt_cur:  # the timestep set for a step that was then undone stays set
             self.stepper.timestep_set(r.dt_cur, r.dtm)
         if n == 0 and r.reason != layout.UNSTABLE:
@@ -199,6 +235,8 @@ class CompiledLoop:
                     info[(p, q)] = [[A[0], A[1]], [A[2], A[3]]]
             self._cached = len(info)
             self._n_cache = n_cache
+        if r.ev_n:
+            self._replay_events()
         if self.backend == "mujoco":
             self.stepper.stepped_elsewhere(r.t, r.tm)
 
@@ -336,7 +374,8 @@ class CompiledLoop:
 def compiled_loop(kernel, info, phys, policy, stepper, *, logging, log, **constants):
     """The run loop's hook: (a :class:`CompiledLoop` or None, the ``extra['kernel']``
     record {'loop': 'compiled' | 'python', 'note': why not compiled or where not,
-    'compiled_steps': the steps the compiled loop took (compiled only)}).
+    'compiled_steps': the steps the compiled loop took, 'events_fired': the events it fired
+    itself, 'hand_backs': how often it returned to Python (compiled only)}).
 
     ``kernel`` None (default): compiled where it can run, else Python with the reason in
     the note; 'python': the Python loop; 'compiled': compiled, or a ParameterError saying
@@ -370,5 +409,6 @@ def compiled_loop(kernel, info, phys, policy, stepper, *, logging, log, **consta
         return None, {"loop": "python", "note": why}
     loop = CompiledLoop(phys, policy, stepper, backend=backend, log=log if logging else None, **constants)
     loop.record = {"loop": "compiled", "note": "MuJoCo stepped from C" if backend == "mujoco"
-                   else "PyBullet stepped from Python, the pair physics in C", "compiled_steps": 0}
+                   else "PyBullet stepped from Python, the pair physics in C", "compiled_steps": 0,
+                   "events_fired": 0, "hand_backs": 0}
     return loop, loop.record

@@ -19,12 +19,13 @@ import ctypes as C
 from stokes_cradle.runners.rig.film import AGGLOMERATED, APPROACH, REBOUND, SEPARATED
 from stokes_cradle.runners.rig.lubrication import SIX_PI
 
-LAYOUT = 3
+LAYOUT = 4
 MAX_BODIES = 8
 MAX_PAIRS = 8
 MAX_GUARDS = 3 * MAX_PAIRS
 MAX_CACHE = 8
 LOG_PAIR = 7  # per pair in a log row: x, v_n, F_n, F_t, beta, omega, F_c
+EV_CAP, EV_DOUBLES = 64, 16  # events fired in C per advance, doubles per event (cradle.h CR_EV_*)
 
 KINDS = {"wet": 0, "dry": 1, "hard": 2}
 FILMS = (APPROACH, REBOUND, SEPARATED, AGGLOMERATED)
@@ -132,7 +133,10 @@ class Run(C.Structure):
                    ("snap_t", _D), ("backup_dt_prev", _D), ("backup_dt_accepted", _D)]
                 + _ints("backup_s_hold", "backup_head_on_checked", "log_row", "rg_init")
                 + [("rg_has", _I * MAX_PAIRS), ("rg_crit", _I * MAX_PAIRS), ("rg_v", _D * MAX_PAIRS),
-                   ("rg_x", _D * MAX_PAIRS), ("rg_el", _D * MAX_PAIRS), ("log_rows", C.POINTER(_D))])
+                   ("rg_x", _D * MAX_PAIRS), ("rg_el", _D * MAX_PAIRS), ("log_rows", C.POINTER(_D))]
+                # r5-events: the events fired in C (cradle_fire.c; fired.py replays them)
+                + _ints("fire_on", "ev_n", "ev_mark", "ev_pad")
+                + [("ev", (_D * EV_DOUBLES) * EV_CAP)])
 
 
 def sizes() -> dict:
