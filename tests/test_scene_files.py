@@ -170,6 +170,9 @@ def test_log_holds_the_scene_file_that_reproduces_the_run(tmp_path):
     second = record(["run", str(again), "--engine", "mujoco", "--no-verify"])
     first.pop("log")
     second.pop("log")
+    for rec in (first, second):  # how the kernel took it: a logged run's events are Python's (docs/compiled-loop.md)
+        for key in ("events_fired", "hand_backs"):
+            rec["engine_detail"]["kernel"].pop(key, None)
     assert second == first
 
 
