@@ -19,7 +19,7 @@ import ctypes as C
 from stokes_cradle.runners.rig.film import AGGLOMERATED, APPROACH, REBOUND, SEPARATED
 from stokes_cradle.runners.rig.lubrication import SIX_PI
 
-LAYOUT = 4
+LAYOUT = 5
 MAX_BODIES = 8
 MAX_PAIRS = 8
 MAX_GUARDS = 3 * MAX_PAIRS
@@ -134,6 +134,11 @@ class Run(C.Structure):
                 + _ints("backup_s_hold", "backup_head_on_checked", "log_row", "rg_init")
                 + [("rg_has", _I * MAX_PAIRS), ("rg_crit", _I * MAX_PAIRS), ("rg_v", _D * MAX_PAIRS),
                    ("rg_x", _D * MAX_PAIRS), ("rg_el", _D * MAX_PAIRS), ("log_rows", C.POINTER(_D))]
+                # r5-locate: the located step in C (cradle_locate.c)
+                + _ints("locate_on", "loc_hit", "loc_max_trials", "loc_pad")
+                + [("loc_rejected", C.c_int64), ("loc_located", C.c_int64), ("loc_unlocated", C.c_int64),
+                   ("loc_steps", C.c_int64), ("loc_G1", _D), ("rt_retry", Rt * MAX_PAIRS)]
+                # end r5-locate
                 # r5-events: the events fired in C (cradle_fire.c; fired.py replays them)
                 + _ints("fire_on", "ev_n", "ev_mark", "ev_pad")
                 + [("ev", (_D * EV_DOUBLES) * EV_CAP)])
