@@ -32,7 +32,6 @@ first, so a Ctrl-C while numpy, the engines or Rerun load is one line too.
 """
 from __future__ import annotations
 
-import json
 import os
 import sys
 from pathlib import Path
@@ -104,6 +103,8 @@ def _fmt(value) -> str:
 
 
 def _emit(obj) -> None:
+    import json  # --json only: a plain run prints text (~2 ms of a start)
+
     print(json.dumps(obj))
 
 

@@ -8,7 +8,6 @@ which every engine fills the same fields with the same meaning.
 """
 from __future__ import annotations
 
-import json
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -90,4 +89,6 @@ class RunResult:
 
     def to_json(self, **kwargs) -> str:
         """:meth:`to_record` as JSON text (``kwargs`` go to :func:`json.dumps`)."""
+        import json  # only here: a plain run prints text (~2 ms of a start)
+
         return json.dumps(self.to_record(), **kwargs)

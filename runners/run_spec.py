@@ -8,7 +8,6 @@ Also here: the notes on inputs a run does not use (said, never silently dropped)
 """
 from __future__ import annotations
 
-import threading
 import time
 import warnings
 from typing import Any, Mapping
@@ -93,6 +92,8 @@ def _rig_run(spec, engine: str, settings, log, verify: bool, tolerance, spend, k
     """A rig engine's run of ``spec``: once (native baselines, ``verify=False``), or verified
     (:func:`stokes_cradle.runners.rig.accuracy.verified_run` over refined levels of one rig
     geometry), the reported level then run again with the log attached."""
+    import threading  # a theory run needs none (~1 ms of its start)
+
     from stokes_cradle.runners.rig import accuracy as acc
     from stokes_cradle.runners.rig.run_loop import run as run_rig
 

@@ -10,11 +10,13 @@ Scenes: ``newtons-cradle`` (dry, ch. 2), ``stokes-cradle`` (three wet spheres, c
 """
 from __future__ import annotations
 
+from dataclasses import replace
+
 from stokes_cradle.forces.dry_names import DRY_LAW_NAMES
 from stokes_cradle.forces.lubrication import P_ATM
 from stokes_cradle.scenes.film_model import MODELS, P_GT_MODES
 from stokes_cradle.scenes.params import Param, ParameterError, UsageError, shown
-from stokes_cradle.scenes.shipped_files import shipped_presets
+from stokes_cradle.scenes.shipped_files import PresetShelf
 from stokes_cradle.scenes.spec import SceneDef, SceneSpec
 
 
@@ -304,10 +306,10 @@ TABLE_5_1 = {
 SCENES: dict[str, SceneDef] = {
     s.name: s for s in (NEWTONS_CRADLE, STOKES_CRADLE, WET_PAIR, WET_WALL, OBLIQUE_PENDULUM, OBLIQUE_FREE)
 }
-for _scene in SCENES.values():
-    _values, _docs = shipped_presets(_scene.name, [p.name for p in _scene.params])
-    _scene.presets.update(_values)
-    _scene.preset_docs.update(_docs)
+for _name, _scene in SCENES.items():  # the presets are read from their files when first asked for
+    _shelf = PresetShelf(_name, [p.name for p in _scene.params])
+    SCENES[_name] = replace(_scene, presets=_shelf.values, preset_docs=_shelf.docs)
+NEWTONS_CRADLE, STOKES_CRADLE, WET_PAIR, WET_WALL, OBLIQUE_PENDULUM, OBLIQUE_FREE = SCENES.values()
 
 
 def scene(name: str) -> SceneDef:

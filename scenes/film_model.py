@@ -21,7 +21,6 @@ Everything is read from the spec when a run starts, so a sweep that varies ``mu`
 from __future__ import annotations
 
 import math
-import tomllib
 from functools import lru_cache
 from pathlib import Path
 from typing import Any, Mapping
@@ -44,6 +43,8 @@ CALIBRATED_REPLACES = ("p_gt", "p_gt_mode", "p_gt_ref", "p_gt_exponent", "barus_
 @lru_cache(maxsize=None)
 def p_gt_per_oil() -> tuple[float, tuple[tuple[float, float, str], ...]]:
     """(relative mu tolerance, ((mu Pa s, p_gt Pa, source), ...)) from p_gt_per_oil.toml."""
+    import tomllib  # read when first asked for: a start reads no data file it does not use
+
     with open(P_GT_PER_OIL_FILE, "rb") as fh:
         data = tomllib.load(fh)
     rows = tuple((float(r["mu"]), float(r["p_gt"]), str(r["source"])) for r in data["oil"])
@@ -54,6 +55,8 @@ def p_gt_per_oil() -> tuple[float, tuple[tuple[float, float, str], ...]]:
 def calibrated_values() -> dict[str, Any]:
     """The fitted global parameters of ``model=calibrated`` and their provenance (the
     ``[parameters]`` and ``[fit]`` tables of calibrated.toml)."""
+    import tomllib
+
     with open(CALIBRATED_FILE, "rb") as fh:
         return tomllib.load(fh)
 

@@ -8,9 +8,7 @@ exactly, so a file written from a scene gives back the very same numbers.
 """
 from __future__ import annotations
 
-import difflib
 import math
-import tomllib
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
@@ -29,6 +27,8 @@ MAX_FILE_BYTES = 2_000_000
 def nearest(name: str, known: Iterable[str], prefix: str = "") -> str:
     """' (did you mean PREFIX.X?)' for the closest known name (difflib), or '' if none is
     close enough."""
+    import difflib  # only on an error's path (~1 ms of a start)
+
     match = difflib.get_close_matches(str(name), [str(k) for k in known], n=1, cutoff=0.6)
     return f" (did you mean {prefix}{match[0]}?)" if match else ""
 
@@ -54,6 +54,8 @@ def read_toml(path: Path) -> tuple[str, dict[str, Any]]:
         line = data[:exc.start].count(b"\n") + 1
         raise SceneFileError(f"scene file {shown(path, 200)}: not UTF-8 text (byte {exc.start + 1}, line {line})") \
             from None
+    import tomllib  # when a file is read (~2 ms of a start that reads none)
+
     try:
         return text, tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -119,6 +121,8 @@ def toml_text_value(value: Any) -> Any:
     they are (the Python API's keyword values)."""
     if not isinstance(value, str):
         return value
+    import tomllib
+
     try:
         return tomllib.loads(f"v = {value}")["v"]
     except tomllib.TOMLDecodeError:
