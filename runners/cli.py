@@ -38,7 +38,7 @@ from pathlib import Path
 
 from stokes_cradle.runners import process
 from stokes_cradle.runners.cli_parser import (  # noqa: F401 - ENGINE_CHOICES, CliError: part of this face
-    COMMANDS, ENGINE_CHOICES, CliError, log_value_fix, build_parser as _build_parser)
+    COMMANDS, ENGINE_CHOICES, CliError, command_word, log_value_fix, build_parser as _build_parser)
 from stokes_cradle.runners.errors import EngineUnstable, ParameterError, RunUnstable, UsageError
 from stokes_cradle.scenes.params import shown
 
@@ -432,15 +432,18 @@ def cmd_validate(args) -> int:
 
 
 # ------------------------------------------------------------------ the parser
-def build_parser():
-    """The ``cradle`` parser with this module's commands (:mod:`.cli_parser`)."""
+def build_parser(only: str | None = None):
+    """The ``cradle`` parser with this module's commands (:mod:`.cli_parser`; ``only``: the
+    one subcommand to build, :func:`~stokes_cradle.runners.cli_parser.build_parser`)."""
     return _build_parser({"scenes": cmd_scenes, "params": cmd_params, "run": cmd_run, "export": cmd_export,
-                          "inspect": cmd_inspect, "demo": cmd_demo, "bench": cmd_bench, "validate": cmd_validate})
+                          "inspect": cmd_inspect, "demo": cmd_demo, "bench": cmd_bench, "validate": cmd_validate},
+                         only=only)
 
 
 def _main(argv: list[str], ctx: _Context) -> int:
-    parser = build_parser()
-    args = parser.parse_args(log_value_fix(argv))
+    argv = log_value_fix(argv)
+    parser = build_parser(only=command_word(argv))
+    args = parser.parse_args(argv)
     args.ctx = ctx
     if args.command == "run":
         ctx.inputs = {"scene": args.scene, "engine": args.engine, "preset": args.preset}

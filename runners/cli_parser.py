@@ -226,9 +226,19 @@ def _add_bench(sub, commands: dict) -> None:
     p.set_defaults(func=commands["bench"])
 
 
-def build_parser(commands: dict) -> argparse.ArgumentParser:
+def command_word(argv: list[str]) -> str | None:
+    """The subcommand of a command line as argparse finds it (the first word that is not an
+    option: the top level has no option that takes a value), if it is one of COMMANDS."""
+    word = next((a for a in argv if not a.startswith("-")), None)
+    return word if word in COMMANDS else None
+
+
+def build_parser(commands: dict, only: str | None = None) -> argparse.ArgumentParser:
     """The parser; ``commands`` maps each of scenes, params, run, export, inspect, demo,
-    bench and validate to the function that runs it (set as ``args.func``)."""
+    bench and validate to the function that runs it (set as ``args.func``).  ``only``: a
+    subcommand of COMMANDS, the only one given its options (argparse reads one subcommand
+    per command line: :func:`command_word` finds it first, and a run's start does not
+    build the other eleven, ~2-3 ms)."""
     parser = _Parser(prog="cradle", description="Dry and wet sphere collisions in pendulum rigs and free flight: "
                      "MuJoCo and PyBullet scenes with our contact physics injected, beside the source's theory.",
                      epilog="examples:\n  cradle scenes\n  cradle params stokes-cradle --preset hmu_cs_tk\n"
@@ -237,15 +247,18 @@ def build_parser(commands: dict) -> argparse.ArgumentParser:
                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action=_VersionAction)
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for add in (_add_scenes, _add_params, _add_run, _add_export, _add_inspect, _add_demo, _add_bench,
-                _add_validate):
-        add(sub, commands)
-    from stokes_cradle.runners.sweep.cli_commands import add_parsers as add_sweep_parsers
+    for name, add in (("scenes", _add_scenes), ("params", _add_params), ("run", _add_run), ("export", _add_export),
+                      ("inspect", _add_inspect), ("demo", _add_demo), ("bench", _add_bench), ("validate", _add_validate)):
+        if only in (None, name):
+            add(sub, commands)
+    if only in (None, "sweep", "plot", "compare"):
+        from stokes_cradle.runners.sweep.cli_commands import add_parsers as add_sweep_parsers
 
-    add_sweep_parsers(sub, ENGINE_CHOICES)
-    from stokes_cradle.runners.fit.cli_commands import add_parsers as add_fit_parsers
+        add_sweep_parsers(sub, ENGINE_CHOICES)
+    if only in (None, "fit"):
+        from stokes_cradle.runners.fit.cli_commands import add_parsers as add_fit_parsers
 
-    add_fit_parsers(sub)
+        add_fit_parsers(sub)
     return parser
 
 

@@ -45,9 +45,10 @@ def execute(spec, engine: str = "theory", settings=None, log=None, *, tol=None, 
     default: sweeps keep their own threads)."""
     if kernel is not None and kernel not in KERNELS:
         raise ParameterError(f"parameter kernel={kernel!r} is not allowed: expected one of {', '.join(KERNELS)}")
-    from stokes_cradle.runners.rig.accuracy_options import parse_budget, parse_tolerance
+    if engine != "theory" or tol is not None or budget is not None:  # (a theory run without them checks none)
+        from stokes_cradle.runners.rig.accuracy_options import parse_budget, parse_tolerance
 
-    tolerance, spend = parse_tolerance(tol), parse_budget(budget)  # bad input fails before any run
+        tolerance, spend = parse_tolerance(tol), parse_budget(budget)  # bad input fails before any run
     if engine == "theory":
         if kernel is not None:
             raise ParameterError(f"parameter kernel={kernel} is not allowed with engine theory: the theory has no "

@@ -10,6 +10,7 @@ same double, bit for bit, as the number it was transcribed as.
 from __future__ import annotations
 
 from pathlib import Path
+import os
 from collections.abc import Mapping
 from typing import Any, Iterable, Iterator
 
@@ -68,7 +69,8 @@ class PresetShelf:
         if self._order is None:
             order = list(_index().get(self.scene, []))
             folder = FILES / self.scene
-            on_disk = sorted(p.stem for p in folder.glob("*.toml")) if folder.is_dir() else []
+            # (os.listdir, not Path.glob: the glob compiles a pattern, ~1 ms of a start)
+            on_disk = sorted(n[:-5] for n in os.listdir(folder) if n.endswith(".toml")) if folder.is_dir() else []
             if sorted(order) != on_disk:
                 raise SceneFileError(f"scene file {INDEX}: lists {sorted(order)} for {self.scene}, the folder "
                                      f"holds {on_disk}")

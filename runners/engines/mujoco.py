@@ -34,7 +34,6 @@ process-global but stateless for physics (it only records text).
 from __future__ import annotations
 
 import collections
-import logging
 import math
 import re
 import threading
@@ -48,7 +47,8 @@ from stokes_cradle.runners.errors import EngineUnstable  # noqa: F401 - handed o
 from stokes_cradle.scenes.mujoco_builder import contact_camera, rig_in_model_units, mjcf_from_rig, model_units
 from stokes_cradle.scenes.rig import Rig
 
-log = logging.getLogger("stokes_cradle.mujoco")
+#: the Python logger MuJoCo's warnings go to (module docstring)
+LOGGER = "stokes_cradle.mujoco"
 _WARNINGS_OF_THREAD = threading.local()  # the compiled loop steps with the GIL released: one store a thread
 _CAM_POS = re.compile(r'pos="([^"]+)"')
 
@@ -67,7 +67,9 @@ def _thread_warnings() -> collections.deque:
 
 def _on_mujoco_warning(msg: str) -> None:
     _thread_warnings().append(msg)
-    log.warning("MuJoCo: %s", msg)
+    import logging  # at the first warning: ~2 ms of a start that has none
+
+    logging.getLogger(LOGGER).warning("MuJoCo: %s", msg)
 
 
 if mujoco.get_mju_user_warning() is None:
