@@ -19,12 +19,13 @@ import ctypes as C
 from stokes_cradle.runners.rig.film import AGGLOMERATED, APPROACH, REBOUND, SEPARATED
 from stokes_cradle.runners.rig.lubrication import SIX_PI
 
-LAYOUT = 4
+LAYOUT = 5
 MAX_BODIES = 8
 MAX_PAIRS = 8
 MAX_GUARDS = 3 * MAX_PAIRS
 MAX_CACHE = 8
 LOG_PAIR = 7  # per pair in a log row: x, v_n, F_n, F_t, beta, omega, F_c
+EV_CAP, EV_DOUBLES = 64, 16  # events fired in C per advance, doubles per event (cradle.h CR_EV_*)
 
 KINDS = {"wet": 0, "dry": 1, "hard": 2}
 FILMS = (APPROACH, REBOUND, SEPARATED, AGGLOMERATED)
@@ -138,7 +139,9 @@ class Run(C.Structure):
                 + [("loc_rejected", C.c_int64), ("loc_located", C.c_int64), ("loc_unlocated", C.c_int64),
                    ("loc_steps", C.c_int64), ("loc_G1", _D), ("rt_retry", Rt * MAX_PAIRS)]
                 # end r5-locate
-                )
+                # r5-events: the events fired in C (cradle_fire.c; fired.py replays them)
+                + _ints("fire_on", "ev_n", "ev_mark", "ev_pad")
+                + [("ev", (_D * EV_DOUBLES) * EV_CAP)])
 
 
 def sizes() -> dict:
