@@ -65,6 +65,7 @@ from __future__ import annotations
 
 import functools
 import math
+from array import array
 
 
 from dataclasses import replace
@@ -348,12 +349,21 @@ GEOMETRY_MEMO_SIZE = 64
 _geometry_memo: dict = {}
 
 
-def _geometry_key(desc: RigDescription, rest: list) -> str:
-    """Everything :func:`_pendulum_geometry` reads of ``desc`` and ``rest``, as the ``repr`` of
-    the values (a float's repr is its exact value, so -0.0 and 0.0 differ): the rig's name,
-    strings, start, each sphere's name, radius, mass and velocity, and the rest centres."""
-    spheres = tuple((sp.name, sp.radius, sp.mass, sp.velocity) for sp in desc.spheres)
-    return repr((desc.name, desc.strings, desc.start, spheres, tuple(tuple(p) for p in rest)))
+def _geometry_key(desc: RigDescription, rest: list) -> tuple:
+    """Everything :func:`_pendulum_geometry` reads of ``desc`` and ``rest``: the rig's name,
+    the strings, the start, each sphere's name, radius, mass and velocity, and the rest
+    centres; the numbers by their exact bits when all are floats (so -0.0 and 0.0 differ, as
+    do 1 and 1.0), else by ``repr`` (a float's repr is its exact value)."""
+    st, start = desc.strings, desc.start
+    nums = [st.length, st.stiffness, st.half_spacing, start.speed, *start.direction]
+    for sp in desc.spheres:
+        nums += (sp.radius, sp.mass, *sp.velocity)
+    for p in rest:
+        nums += p
+    names = (desc.name, st.kind, start.mode, tuple(sp.name for sp in desc.spheres))
+    if all(type(x) is float for x in nums):
+        return names + (array("d", nums).tobytes(),)
+    return names + (repr(nums),)
 
 
 def _pendulum_rig(desc: RigDescription, spec: SceneSpec | None, rest: list) -> Rig:

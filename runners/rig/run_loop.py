@@ -50,6 +50,11 @@ from stokes_cradle.scenes.scene_numbers import attach_numbers
 from stokes_cradle.scenes.spec import SceneSpec
 
 
+#: the settings of a run given none (frozen, so one instance serves every run: its checks in
+#: ``__post_init__`` are not repeated per run)
+DEFAULT_SETTINGS = NumericalSettings()
+
+
 def _settle_speed(settings: NumericalSettings, v_ref: float) -> float:
     return 0.1 * settings.arrest_fraction * v_ref
 
@@ -118,7 +123,7 @@ class RigRun:
                  log: RunLog | None = None, rig: Rig | None = None, kernel: str | None = None):
         self.wall0 = time.perf_counter()
         check_rig_spec(spec)
-        settings = NumericalSettings() if settings is None else settings
+        settings = DEFAULT_SETTINGS if settings is None else settings
         self.log = log = NullLog() if log is None else log
         self.spec, self.engine = spec, engine
         self.info = info = engine_info(engine)

@@ -176,15 +176,18 @@ def numerics_table() -> list[dict]:
 
 
 def check_ranges(settings: NumericalSettings) -> None:
-    """Every numerical setting within :data:`NUMERIC_RANGES` (ParameterError, one line)."""
-    for f in dataclasses.fields(settings):
-        if f.name not in NUMERIC_RANGES:
-            continue
-        value = getattr(settings, f.name)
+    """Every numerical setting within :data:`NUMERIC_RANGES` (ParameterError, one line; the
+    first one out of range in field order)."""
+    for name in _RANGED_FIELDS:
+        value = getattr(settings, name)
         if value is None:
             continue
-        lo, hi, unit = NUMERIC_RANGES[f.name]
+        lo, hi, unit = NUMERIC_RANGES[name]
         if not (lo <= value <= hi):
-            what = "option --dt" if f.name == "dt" else f"numerical setting {f.name}"
-            raise ParameterError(f"{what}={value:g} is not allowed: allowed range {allowed_text(f.name)}"
+            what = "option --dt" if name == "dt" else f"numerical setting {name}"
+            raise ParameterError(f"{what}={value:g} is not allowed: allowed range {allowed_text(name)}"
                                  + (" (dimensionless)" if unit == "-" else ""))
+
+
+#: the fields of NumericalSettings with a declared range, in field order (check_ranges)
+_RANGED_FIELDS = tuple(f.name for f in dataclasses.fields(NumericalSettings) if f.name in NUMERIC_RANGES)
