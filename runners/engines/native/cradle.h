@@ -174,7 +174,7 @@ typedef struct {
     int32_t loc_max_trials, loc_pad;      /* events.MAX_TRIALS */
     int64_t loc_rejected, loc_located, loc_unlocated;  /* EventGuards' counters, since Python last took them */
     int64_t loc_steps;                    /* steps located here, since Python last took them */
-    double loc_G1;                        /* G after the step just taken (< -1: crossed) */
+    double loc_G0, loc_G1;                /* G at the step's start (EventGuards.start), after it (< -1: crossed) */
     cr_rt rt_retry[CR_MAX_PAIRS];         /* the runtimes before the step's forces (PairPhysics.retry_token) */
     /* end r5-locate */
 } cr_run;
@@ -235,9 +235,8 @@ void cr_after_step(cr_run *run);         /* RotatingPairs.after_step on run->st 
 typedef int (*cr_trial_fn)(cr_run *run, double dt, double *G);
 void cr_kernel_commit(cr_run *run);      /* the accepted step: PairPhysics.commit, st <- st1, steps + 1 */
 void cr_kernel_log_row(cr_run *run);     /* (re)write the log row of the step being taken */
-void cr_locate_prepare(cr_run *run);     /* before the step's forces */
+void cr_locate_prepare(cr_run *run);     /* after cr_guards_start, before the first cr_forces of a step */
 void cr_locate_retry(cr_run *run);       /* before a trial's forces */
-double cr_locate_g0(cr_run *run);
 int cr_locate(cr_run *run, cr_trial_fn trial);  /* 1 accepted (st1), 0 unstable, -1 hand back as crossed */
 
 #endif

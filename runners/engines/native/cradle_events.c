@@ -3,7 +3,7 @@
  *
  *   cr_post_impulse_speeds  runners/rig/impulses.py ReboundImpulses.post_impulse_speeds
  *   cr_choose               runners/rig/dt_policy.py DtPolicy.choose
- *   cr_guards_start         runners/rig/events.py EventGuards.start
+ *   cr_guards_start         runners/rig/events.py EventGuards.start (and its G0, run->loc_G0)
  *   cr_guards_value         runners/rig/events.py EventGuards.value (trial_speeds)
  */
 #include <math.h>
@@ -117,6 +117,35 @@ static void add_guard(cr_run *run, int k, int kind, double sc, double c) {
     run->guard_c[g] = c;
 }
 
+/* EventGuards.start's G0: the smallest scaled guard at the step's start, with the speeds the
+ * guards are set up from (r5-locate: the located step's first bracket, cradle_locate.c) */
+static double guards_g0(cr_run *run, const cr_kin *kin, const double *vs) {
+    double G0 = INFINITY;
+    int g;
+    for (g = 0; g < run->n_guards; g++) {
+        int k = run->guard_k[g], kind = run->guard_kind[g];
+        double sc = run->guard_sc[g], c = run->guard_c[g], x = kin[k].x, v = vs ? vs[k] : kin[k].v, val;
+        if (kind == CR_G_REB) {
+            int32_t crit;
+            val = (x - cr_rebound_gap_of(run, k, v > 0.0 ? v : 0.0, &crit)) / sc;
+        } else if (kind == CR_G_ENTRY) {
+            val = (x - c) / sc;
+        } else if (kind == CR_G_HARD) {
+            val = x / sc;
+        } else if (kind == CR_G_EXIT) {
+            val = (c - x) / sc;
+        } else if (kind == CR_G_ARREST) {
+            val = (v - c) / sc;
+        } else if (kind == CR_G_TOUCH) {
+            val = (x + c) / sc;
+        } else {
+            val = (-x - c) / sc;
+        }
+        if (val < G0) G0 = val;
+    }
+    return G0;
+}
+
 void cr_guards_start(cr_run *run, const cr_kin *kin, const double *vstar) {
     double tol = run->ev_tol, va = run->v_arrest;
     int k;
@@ -159,6 +188,7 @@ void cr_guards_start(cr_run *run, const cr_kin *kin, const double *vstar) {
             if (x > 0.0) add_guard(run, k, CR_G_HARD, run->hard_overlap * pm->Ri, 0.0);
         }
     }
+    run->loc_G0 = run->n_guards ? guards_g0(run, kin, vstar) : INFINITY;
 }
 
 double cr_guards_value(cr_run *run, const cr_kin *kin1) {

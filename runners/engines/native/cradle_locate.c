@@ -11,7 +11,6 @@
  *
  *   cr_locate_prepare   run_loop.RigRun._engine_step's phys.retry_token (before the forces)
  *   cr_locate_retry     run_loop._TrialStep's phys.restore_retry (before each trial's forces)
- *   cr_locate_g0        events.EventGuards.start's G0 (the guards at the step's start)
  *   cr_locate           events.EventGuards.locate
  */
 #include <math.h>
@@ -45,44 +44,14 @@ void cr_locate_retry(cr_run *run) {
     run->hit = run->loc_hit;
 }
 
-/* EventGuards.start's G0: the smallest scaled guard at the step's start, with the speeds the
- * guards were set up from (after the iteration's impulses when it has any) */
-double cr_locate_g0(cr_run *run) {
-    const cr_kin *kin = run->kin;
-    const double *vs = run->loc_hit ? run->vpost : NULL;
-    double G0 = INFINITY;
-    int g;
-    for (g = 0; g < run->n_guards; g++) {
-        int k = run->guard_k[g], kind = run->guard_kind[g];
-        double sc = run->guard_sc[g], c = run->guard_c[g], x = kin[k].x, v = vs ? vs[k] : kin[k].v, val;
-        if (kind == CR_G_REB) {
-            int32_t crit;
-            val = (x - cr_rebound_gap_of(run, k, v > 0.0 ? v : 0.0, &crit)) / sc;
-        } else if (kind == CR_G_ENTRY) {
-            val = (x - c) / sc;
-        } else if (kind == CR_G_HARD) {
-            val = x / sc;
-        } else if (kind == CR_G_EXIT) {
-            val = (c - x) / sc;
-        } else if (kind == CR_G_ARREST) {
-            val = (v - c) / sc;
-        } else if (kind == CR_G_TOUCH) {
-            val = (x + c) / sc;
-        } else {
-            val = (-x - c) / sc;
-        }
-        if (val < G0) G0 = val;
-    }
-    return G0;
-}
-
 /* EventGuards.locate from the rejected first trial (run->dt, run->loc_G1): 1 = the accepted
  * trial is in st1 / kin1 with its forces and runtimes (the caller commits it); 0 = the engine
  * failed in a trial (run->reason CR_UNSTABLE, the runtimes as after that trial's forces);
  * -1 = a trial the kernel does not take (its forces unsupported): nothing counted, the caller
- * hands the step back to Python as crossed */
+ * hands the step back to Python as crossed.  (run->loc_G0: EventGuards.start's G0, which
+ * cr_guards_start leaves.) */
 int cr_locate(cr_run *run, cr_trial_fn trial) {
-    double dt0 = run->dt, a = 0.0, fa = cr_locate_g0(run) + 0.5, b = dt0, fb = run->loc_G1 + 0.5;
+    double dt0 = run->dt, a = 0.0, fa = run->loc_G0 + 0.5, b = dt0, fb = run->loc_G1 + 0.5;
     double safe = 0.0, last = 0.0, G = 0.0;
     int64_t rejected = 0;
     int it, q;

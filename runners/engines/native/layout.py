@@ -136,7 +136,7 @@ class Run(C.Structure):
                 # r5-locate: the located step in C (cradle_locate.c)
                 + _ints("locate_on", "loc_hit", "loc_max_trials", "loc_pad")
                 + [("loc_rejected", C.c_int64), ("loc_located", C.c_int64), ("loc_unlocated", C.c_int64),
-                   ("loc_steps", C.c_int64), ("loc_G1", _D), ("rt_retry", Rt * MAX_PAIRS)]
+                   ("loc_steps", C.c_int64), ("loc_G0", _D), ("loc_G1", _D), ("rt_retry", Rt * MAX_PAIRS)]
                 # end r5-locate
                 )
 
