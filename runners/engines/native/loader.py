@@ -123,6 +123,7 @@ def _declare(lib) -> None:
         "cr_group2": ([D] * 16 + [C.POINTER(D)], None), "cr_dry_damping": ([C.POINTER(layout.Pair), D], D),
         "cr_release_overlap": ([C.POINTER(layout.Pair), D], D), "cr_film_rate": ([C.POINTER(layout.Pair), D], D),
         "cr_tp_advance": ([C.POINTER(layout.Pair)] + [D] * 6 + [C.POINTER(D)], None),
+        "cr_fire_wet": ([R, C.c_int, D, D], C.c_int), "cr_fire_impulses": ([R], C.c_int),
     }
     for name, (args, res) in sig.items():
         f = getattr(lib, name)
