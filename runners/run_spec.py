@@ -8,7 +8,6 @@ Also here: the notes on inputs a run does not use (said, never silently dropped)
 """
 from __future__ import annotations
 
-import threading
 import time
 import warnings
 from typing import Any, Mapping
@@ -46,9 +45,10 @@ def execute(spec, engine: str = "theory", settings=None, log=None, *, tol=None, 
     default: sweeps keep their own threads)."""
     if kernel is not None and kernel not in KERNELS:
         raise ParameterError(f"parameter kernel={kernel!r} is not allowed: expected one of {', '.join(KERNELS)}")
-    from stokes_cradle.runners.rig.accuracy_options import parse_budget, parse_tolerance
+    if engine != "theory" or tol is not None or budget is not None:  # (a theory run without them checks none)
+        from stokes_cradle.runners.rig.accuracy_options import parse_budget, parse_tolerance
 
-    tolerance, spend = parse_tolerance(tol), parse_budget(budget)  # bad input fails before any run
+        tolerance, spend = parse_tolerance(tol), parse_budget(budget)  # bad input fails before any run
     if engine == "theory":
         if kernel is not None:
             raise ParameterError(f"parameter kernel={kernel} is not allowed with engine theory: the theory has no "
@@ -93,6 +93,8 @@ def _rig_run(spec, engine: str, settings, log, verify: bool, tolerance, spend, k
     """A rig engine's run of ``spec``: once (native baselines, ``verify=False``), or verified
     (:func:`stokes_cradle.runners.rig.accuracy.verified_run` over refined levels of one rig
     geometry), the reported level then run again with the log attached."""
+    import threading  # a theory run needs none (~1 ms of its start)
+
     from stokes_cradle.runners.rig import accuracy as acc
     from stokes_cradle.runners.rig.run_loop import run as run_rig
 
