@@ -46,8 +46,13 @@ CASES = {
     # a wet pair on the strings, and landing on its rebound gap with coarse fixed steps (14 trials, 2 located)
     "wet-pair-0.5": ("wet-pair", None, {"v_imp": 0.5}, None),
     "wet-pair-fixed": ("wet-pair", "fig6.2", {"strings": False, "v_imp": 1.0}, fixed(2e-4)),
-    # dry touches of Newton's cradle (the touch guard's band)
+    # dry touches of Newton's cradle (the touch guard's band); from contact on coarse fixed
+    # steps, located at iterations where contacts start and end (the events fired first)
     "newtons-cradle": ("newtons-cradle", None, {}, None),
+    "newtons-cradle-contact-fixed": ("newtons-cradle", None, {"law": "hertz", "start": "contact"}, fixed(1e-4)),
+    # coarse fixed steps from film contact: a step located at the iteration of a rebound
+    # impulse (its trials hold the impulse and start from the post-impulse speeds)
+    "stokes-hmu_ss_tn-2.0-contact-fixed": ("stokes-cradle", "hmu_ss_tn", {"v_imp": 2.0, "start": "contact"}, fixed(3e-5)),
     # the narrowest event band allowed: two events the root finder gives up on, one of them
     # retried at its longest trial that crossed nothing ('safe': 41 trials, measured)
     "stokes-hmu_cs_tn-2.5-narrow": ("stokes-cradle", "hmu_cs_tn", {"v_imp": 2.5}, NumericalSettings(event_tolerance=1e-8)),
