@@ -65,7 +65,9 @@ static int ev_xv(cr_run *run, int k, int code, double x, double v) {
 }
 
 /* FilmStates._wet at a state of a wet pair that engaged or is in its range (not a turning
- * pair): its transition, events and impulse (run->imp[k]); 1 done, 0 Python takes it */
+ * pair): its transition, events and impulse (run->imp[k]); 1 done, 0 Python takes it.
+ * Over 80 lines as _wet is: one branch per film state over plain doubles, kept in _wet's
+ * order so that the two read side by side. */
 int cr_fire_wet(cr_run *run, int k, double x, double v) {
     const cr_pair *pm = &run->pair[k];
     cr_rt *r = &run->rt[k];
@@ -201,7 +203,8 @@ static int simultaneous(const cr_run *run, const int *ks, const double *sp, int 
 }
 
 /* ReboundImpulses._resolve_simultaneous then _chain on run->imp (some non-zero), with the
- * chain's events; 1 done, 0 Python takes the iteration */
+ * chain's events; 1 done, 0 Python takes the iteration.  Over 80 lines: the two Python
+ * methods in one, as the chain's rounds reuse the resolved impulses in place. */
 int cr_fire_impulses(cr_run *run) {
     int ks[CR_MAX_PAIRS], nf = 0, k, a, round;
     double sp[CR_MAX_PAIRS], J[CR_MAX_PAIRS], vstar[CR_MAX_PAIRS];
