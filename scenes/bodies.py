@@ -23,11 +23,10 @@ a film thinner than its roughness, each fail with one line (:class:`RigError`, a
 from __future__ import annotations
 
 import math
-from dataclasses import field
+from dataclasses import dataclass, field
 
 from stokes_cradle.forces.materials import MATERIALS
 from stokes_cradle.scenes.params import ParameterError
-from stokes_cradle.scenes.records import frozen_record
 
 Vec3 = tuple[float, float, float]
 #: half the 33 cm spacing of a V's two pivots (m), ch. 3.3 (the rigs of the source)
@@ -55,7 +54,7 @@ def _vec(where: str, name: str, value) -> Vec3:
     return v  # type: ignore[return-value]
 
 
-@frozen_record
+@dataclass(frozen=True)
 class Sphere:
     """A solid sphere.
 
@@ -120,7 +119,7 @@ class Sphere:
         return MATERIALS[self.material].e_dry if self.e_dry is None else float(self.e_dry)
 
 
-@frozen_record
+@dataclass(frozen=True)
 class Wall:
     """A fixed flat plate (infinite mass): a point on its surface ``point`` (m) and its unit
     outward ``normal`` (-, normalised here), ``material`` for its E and nu (the film's
@@ -143,7 +142,7 @@ class Wall:
             raise RigError(f"{where}: material={self.material!r} is not allowed: one of {', '.join(MATERIALS)}")
 
 
-@frozen_record
+@dataclass(frozen=True)
 class Strings:
     """How the spheres hang: ``kind`` 'V' (two strings per sphere from pivots at
     y = -+``half_spacing``, m, ch. 3.3), 'single' (one string from a pivot straight above the
@@ -181,7 +180,7 @@ class Strings:
         return self.half_spacing if self.kind == "V" else 0.0
 
 
-@frozen_record
+@dataclass(frozen=True)
 class Film:
     """The liquid film of a wet pair (docs/physics.md sections 3-5).
 
@@ -230,7 +229,7 @@ class Film:
         return self.separation if self.x_max is None else float(self.x_max)
 
 
-@frozen_record
+@dataclass(frozen=True)
 class Bridge:
     """A pendular capillary bridge (ch. 6.4): dimensionless volume ``volume_star`` V* = V/R^3
     (-), ``contact_angle`` (deg); its surface tension is the film's sigma."""
@@ -239,7 +238,7 @@ class Bridge:
     contact_angle: float = 0.0
 
 
-@frozen_record
+@dataclass(frozen=True)
 class PairSpec:
     """Two bodies that interact, by name (``body_a`` the one nearer the striker).
 
@@ -278,7 +277,7 @@ class PairSpec:
         return float(self.film.x0) if self.film is not None else 0.0
 
 
-@frozen_record
+@dataclass(frozen=True)
 class Start:
     """How the run starts: ``mode`` 'release' (the striker let go from rest on its arc so it
     reaches first contact at ``speed``), 'contact' (the striker at first contact moving at
@@ -302,7 +301,7 @@ class Start:
         object.__setattr__(self, "direction", d if norm == 1.0 else tuple(c / norm for c in d))
 
 
-@frozen_record
+@dataclass(frozen=True)
 class End:
     """When the run ends: ``t_max`` (s, None: the scene's settle window after first contact)
     and ``settle`` (stop as soon as the outcome is settled)."""
@@ -311,7 +310,7 @@ class End:
     settle: bool = True
 
 
-@frozen_record
+@dataclass(frozen=True)
 class MjcfModel:
     """A user's own MuJoCo model (MJCF file ``path``) that carries the bodies: its sphere
     geoms named in the description's pairs are the wetted spheres (the description's
@@ -323,7 +322,7 @@ class MjcfModel:
     keyframe: str | None = None
 
 
-@frozen_record
+@dataclass(frozen=True)
 class RigDescription:
     """A whole rig (module docstring).  ``family`` names the outcome vocabulary and the
     theory that applies: 'newtons-cradle' (dry line), 'stokes-cradle' (wet line of three

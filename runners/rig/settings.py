@@ -12,13 +12,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 from stokes_cradle.scenes.params import ParameterError
-from stokes_cradle.scenes.records import frozen_record
 
 
-@frozen_record
+@dataclass(frozen=True)
 class NumericalSettings:
     """Numerical settings of a run (SI; all picklable plain values).
 
