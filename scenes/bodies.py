@@ -23,10 +23,11 @@ a film thinner than its roughness, each fail with one line (:class:`RigError`, a
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import field
 
 from stokes_cradle.forces.materials import MATERIALS
 from stokes_cradle.scenes.params import ParameterError
+from stokes_cradle.scenes.records import frozen_record
 
 Vec3 = tuple[float, float, float]
 #: half the 33 cm spacing of a V's two pivots (m), ch. 3.3 (the rigs of the source)
@@ -54,7 +55,7 @@ def _vec(where: str, name: str, value) -> Vec3:
     return v  # type: ignore[return-value]
 
 
-@dataclass(frozen=True)
+@frozen_record
 class Sphere:
     """A solid sphere.
 
@@ -119,7 +120,7 @@ class Sphere:
         return MATERIALS[self.material].e_dry if self.e_dry is None else float(self.e_dry)
 
 
-@dataclass(frozen=True)
+@frozen_record
 class Wall:
     """A fixed flat plate (infinite mass): a point on its surface ``point`` (m) and its unit
     outward ``normal`` (-, normalised here), ``material`` for its E and nu (the film's
@@ -142,7 +143,7 @@ class Wall:
             raise RigError(f"{where}: material={self.material!r} is not allowed: one of {', '.join(MATERIALS)}")
 
 
-@dataclass(frozen=True)
+@frozen_record
 class Strings:
     """How the spheres hang: ``kind`` 'V' (two strings per sphere from pivots at
     y = -+``half_spacing``, m, ch. 3.3), 'single' (one string from a pivot straight above the
@@ -180,7 +181,7 @@ class Strings:
         return self.half_spacing if self.kind == "V" else 0.0
 
 
-@dataclass(frozen=True)
+@frozen_record
 class Film:
     """The liquid film of a wet pair (docs/physics.md sections 3-5).
 
@@ -229,7 +230,7 @@ class Film:
         return self.separation if self.x_max is None else float(self.x_max)
 
 
-@dataclass(frozen=True)
+@frozen_record
 class Bridge:
     """A pendular capillary bridge (ch. 6.4): dimensionless volume ``volume_star`` V* = V/R^3
     (-), ``contact_angle`` (deg); its surface tension is the film's sigma."""
@@ -238,7 +239,7 @@ class Bridge:
     contact_angle: float = 0.0
 
 
-@dataclass(frozen=True)
+@frozen_record
 class PairSpec:
     """Two bodies that interact, by name (``body_a`` the one nearer the striker).
 
@@ -277,7 +278,7 @@ class PairSpec:
         return float(self.film.x0) if self.film is not None else 0.0
 
 
-@dataclass(frozen=True)
+@frozen_record
 class Start:
     """How the run starts: ``mode`` 'release' (the striker let go from rest on its arc so it
     reaches first contact at ``speed``), 'contact' (the striker at first contact moving at
@@ -301,7 +302,7 @@ class Start:
         object.__setattr__(self, "direction", d if norm == 1.0 else tuple(c / norm for c in d))
 
 
-@dataclass(frozen=True)
+@frozen_record
 class End:
     """When the run ends: ``t_max`` (s, None: the scene's settle window after first contact)
     and ``settle`` (stop as soon as the outcome is settled)."""
@@ -310,7 +311,7 @@ class End:
     settle: bool = True
 
 
-@dataclass(frozen=True)
+@frozen_record
 class MjcfModel:
     """A user's own MuJoCo model (MJCF file ``path``) that carries the bodies: its sphere
     geoms named in the description's pairs are the wetted spheres (the description's
@@ -322,7 +323,7 @@ class MjcfModel:
     keyframe: str | None = None
 
 
-@dataclass(frozen=True)
+@frozen_record
 class RigDescription:
     """A whole rig (module docstring).  ``family`` names the outcome vocabulary and the
     theory that applies: 'newtons-cradle' (dry line), 'stokes-cradle' (wet line of three

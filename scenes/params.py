@@ -8,10 +8,11 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import Any
 
 from stokes_cradle.forces.errors import ParameterError, UsageError  # noqa: F401  (re-exported)
+from stokes_cradle.scenes.records import frozen_record
 
 #: the number syntax a user may type: ASCII digits, an optional sign, point and exponent
 #: (Python's float() also takes fullwidth and other Unicode digits and "1_0"; we do not)
@@ -50,7 +51,7 @@ def parse_number(value: Any) -> float:
     raise ValueError(f"not a number: {text!r}")
 
 
-@dataclass(frozen=True)
+@frozen_record
 class Param:
     """One scene parameter.
 

@@ -9,8 +9,10 @@ Conventions (stable, used by builders, logs and tests):
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import Any
+
+from stokes_cradle.scenes.records import frozen_record
 
 Vec3 = tuple[float, float, float]
 
@@ -25,7 +27,7 @@ WALL_RADIUS_FACTOR = 1e3
 WALL_MASS_FACTOR = 1e6
 
 
-@dataclass(frozen=True)
+@frozen_record
 class SphereBody:
     """A rigid sphere: radius (m), mass (kg), initial centre (m), velocity (m/s), spin (rad/s).
 
@@ -52,7 +54,7 @@ class SphereBody:
         return 0.4 * self.mass * self.radius**2
 
 
-@dataclass(frozen=True)
+@frozen_record
 class StringSpec:
     """A pull-only string from ``pivot`` (world point, m) to the centre of sphere index
     ``sphere``; rest length ``length`` (m), stiffness ``stiffness`` (N/m)."""
@@ -64,7 +66,7 @@ class StringSpec:
     stiffness: float
 
 
-@dataclass(frozen=True)
+@frozen_record
 class Rig:
     """Everything an engine builder needs.  ``pairs`` lists the sphere index pairs (i, j)
     whose interaction the run loop computes (engine contacts between spheres are off).

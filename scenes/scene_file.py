@@ -26,11 +26,12 @@ the very same numbers.
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field
+from dataclasses import field
 from pathlib import Path
 from typing import Any, Mapping
 
 from stokes_cradle.scenes.params import ParameterError, shown
+from stokes_cradle.scenes.records import frozen_record
 from stokes_cradle.scenes.toml_files import SceneFileError, key_line, nearest, read_toml
 
 #: the keys of a first-level scene file and what each holds
@@ -45,7 +46,7 @@ TOP_KEYS = {
 NUMERIC_OPTIONS = ("dt_policy", "dt")
 
 
-@dataclass(frozen=True)
+@frozen_record
 class SceneFile:
     """A read scene file: where it is, its text, the scene and preset it names, its
     ``[parameters]`` (checked values) and ``[numerics]`` (as written; checked by the run)."""

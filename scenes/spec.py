@@ -8,16 +8,17 @@ builder consume.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import Any, Callable, Mapping
 
 from stokes_cradle.forces.geometry import reduced_mass, reduced_radius
 from stokes_cradle.forces.materials import MATERIALS, Material
 from stokes_cradle.forces.numbers import speed_from_stokes
 from stokes_cradle.scenes.params import Param, ParameterError, UsageError, shown
+from stokes_cradle.scenes.records import frozen_record
 
 
-@dataclass(frozen=True)
+@frozen_record
 class SceneSpec:
     """A fully resolved scene: ``values`` maps every declared parameter to its value."""
 
@@ -121,7 +122,7 @@ class SceneSpec:
         return SceneSpec(self.scene, values, self.preset, self.interactions, self.rig)
 
 
-@dataclass(frozen=True)
+@frozen_record
 class SceneDef:
     """A named scene: its parameters, presets, the interactions it turns on, and a check
     of the rules that tie parameters together."""

@@ -10,13 +10,12 @@ An unknown name is a :class:`stokes_cradle.scenes.params.UsageError` naming the 
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from stokes_cradle.scenes.params import UsageError
+from stokes_cradle.scenes.records import frozen_record
 from stokes_cradle.scenes.rig import Rig
 
 
-@dataclass(frozen=True)
+@frozen_record
 class Engine:
     """name, back-end ('mujoco' | 'pybullet') and whether the engine's own contacts are on
     (then the run loop injects no pair forces)."""

@@ -13,13 +13,14 @@ default ``levels=10,steps=4e6,wall=60``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import fields
 from typing import Any, Mapping
 
 from stokes_cradle.scenes.params import ParameterError
+from stokes_cradle.scenes.records import frozen_record
 
 
-@dataclass(frozen=True)
+@frozen_record
 class Tolerance:
     """What a verified run must meet.  velocity: fraction of v_imp (-); restitution:
     absolute error of each coefficient (-); theta_R: relative error of theta_R (-), with a
@@ -83,7 +84,7 @@ def parse_tolerance(value: Any) -> Tolerance:
     return Tolerance(**out)
 
 
-@dataclass(frozen=True)
+@frozen_record
 class Budget:
     """What the refine loop may spend: at most ``levels`` refinements (level k is the policy
     refined 2**k), ``steps`` engine steps and ``wall_s`` seconds of wall time over all

@@ -30,7 +30,7 @@ Everything is plain picklable data; the dry law is kept by name and looked up in
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import Any
 
 from stokes_cradle.forces.capillary import rupture_distance
@@ -40,13 +40,14 @@ from stokes_cradle.forces.film_variants import tension_coefficient
 from stokes_cradle.scenes.builtin_rigs import pair_specs_from_spec
 from stokes_cradle.scenes.film_model import cavitation_pressure
 from stokes_cradle.scenes.params import ParameterError
+from stokes_cradle.scenes.records import frozen_record
 from stokes_cradle.scenes.rig import Rig
 from stokes_cradle.scenes.spec import SceneSpec
 
 WET_SCENES = ("stokes-cradle", "wet-pair", "oblique-pendulum", "oblique-free", "wet-wall")
 
 
-@dataclass(frozen=True)
+@frozen_record
 class PairModel:
     """Physics of one pair (i, j) of a rig; SI units throughout.
 

@@ -12,12 +12,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 from stokes_cradle.scenes.params import ParameterError
+from stokes_cradle.scenes.records import frozen_record
 
 
-@dataclass(frozen=True)
+@frozen_record
 class NumericalSettings:
     """Numerical settings of a run (SI; all picklable plain values).
 
