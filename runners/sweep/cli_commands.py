@@ -59,6 +59,7 @@ def cmd_sweep(args) -> int:
     from stokes_cradle.runners.api import sweep_plan
     from stokes_cradle.runners.sweep.grid import parse_vary_option
     from stokes_cradle.runners.sweep.journal import journal_path
+    from stokes_cradle.runners.sweep.csv_rows import outcome_counts
     from stokes_cradle.runners.sweep.run import check_output, check_log_dir, run_sweep
 
     args.ctx.inputs = _sweep_inputs(args)
@@ -75,14 +76,14 @@ def cmd_sweep(args) -> int:
     if not args.quiet:
         _say(args, f"sweep {grid.describe()}")
     try:
-        df, report = run_sweep(grid, out, workers=args.workers, dask=args.dask, force=args.force, settings=settings,
+        rows, report = run_sweep(grid, out, workers=args.workers, dask=args.dask, force=args.force, settings=settings,
                                run_options=run_options, progress=not args.quiet, log_dir=log_dir,
-                               share_swing=not args.no_share_swing, executor=args.executor)
+                               share_swing=not args.no_share_swing, executor=args.executor, frame=False)
     except KeyboardInterrupt:
         print(f"cradle: sweep interrupted; every finished row is kept in {journal_path(out)}: "
               "run the same command again to compute the rest", file=sys.stderr)
         raise
-    counts = df["outcome"].value_counts() if "outcome" in df.columns else {}
+    counts = outcome_counts(rows)
     code = 1 if report.rows_lost else 0
     if args.json:
         from stokes_cradle.runners.json_commands import sweep_record

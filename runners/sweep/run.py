@@ -196,13 +196,18 @@ def _progress(total: int, grid: Grid, enabled: bool | None):
 
 def run_sweep(grid: Grid, out: Path | None = None, *, workers: int | None = None, dask: str | None = None,
               force: bool = False, settings=None, run_options: dict | None = None, progress: bool | None = None,
-              log_dir: Path | None = None, share_swing: bool = True, executor: str | None = None):
+              log_dir: Path | None = None, share_swing: bool = True, executor: str | None = None,
+              frame: bool = True):
     """Compute every row of ``grid`` that ``out`` (and its journal) does not hold yet;
     returns (DataFrame of all the sweep's rows, :class:`SweepReport`).  ``log_dir``: one
     Rerun recording per computed row there (:mod:`stokes_cradle.runners.sweep.tasks`).
     ``share_swing``: a rig engine's points that differ only in mu share their swing
     (:mod:`stokes_cradle.runners.rig.shared_swing`; the same rows); ``executor``: 'inline',
-    'pool', 'threads' or None (:func:`stokes_cradle.runners.sweep.executors.make_executor`)."""
+    'pool', 'threads' or None (:func:`stokes_cradle.runners.sweep.executors.make_executor`).
+    ``frame=False`` (the command line): the rows are returned as a list of dicts in the
+    table's order instead of a DataFrame, and a fresh CSV is written without pandas
+    (:mod:`stokes_cradle.runners.sweep.csv_rows`, the same bytes; a Parquet file or a
+    resumed sweep still goes through pandas)."""
     from stokes_cradle.runners.sweep.executors import default_workers, make_executor
 
     _check_executor(executor, dask)
@@ -255,7 +260,10 @@ def run_sweep(grid: Grid, out: Path | None = None, *, workers: int | None = None
         if journal is not None:
             journal.close()
     rows = before + new
-    df = to_frame(rows, grid.names + tuple(k for k in grid.fixed if k not in grid.names), grid.engines)
+    inputs = grid.names + tuple(k for k in grid.fixed if k not in grid.names)
+    if not frame and not before and (out is None or table_format(out) == "csv"):
+        return _rows_out(rows, inputs, grid, out, new, force, journal, report, t0)
+    df = to_frame(rows, inputs, grid.engines)
     df.attrs["sweep_id"] = grid.sweep_id
     df.attrs["axes"] = list(grid.names)
     df.attrs["scene"] = grid.scene
@@ -267,4 +275,24 @@ def run_sweep(grid: Grid, out: Path | None = None, *, workers: int | None = None
     for s in df["status"] if "status" in df.columns else []:
         report.status[s] = report.status.get(s, 0) + 1
     report.wall_s = time.perf_counter() - t0
-    return df, report
+    return (df if frame else df.to_dict("records")), report
+
+
+def _rows_out(rows, inputs, grid: Grid, out: Path | None, new: list, force: bool, journal, report, t0):
+    """The end of :func:`run_sweep` without a DataFrame: the CSV written by
+    :func:`csv_rows.write_csv`, the journal removed, the report filled in; returns
+    (the rows in the table's order, the report)."""
+    from stokes_cradle.runners.sweep.csv_rows import ordered, write_csv
+
+    if out is not None and (new or not out.exists() or force):
+        write_csv(rows, out, inputs, grid.engines)
+    if journal is not None and not report.rows_lost:
+        journal.remove()
+    report.rows_computed = len(new)
+    _, rows = ordered(rows, inputs, grid.engines)
+    for r in rows:
+        s = r.get("status")
+        if s is not None:
+            report.status[s] = report.status.get(s, 0) + 1
+    report.wall_s = time.perf_counter() - t0
+    return rows, report
