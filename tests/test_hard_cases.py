@@ -22,7 +22,6 @@ import pytest
 
 import stokes_cradle as sc
 from stokes_cradle.runners.engines.registry import make_stepper
-from stokes_cradle.runners.errors import RunUnstable
 from stokes_cradle.scenes.rig_builder import rig_from_spec
 
 REFS = json.loads((Path(__file__).parent / "data" / "self_convergence_references.json").read_text())["cases"]
@@ -229,27 +228,31 @@ LAMMPS_HERTZ = (-0.0425714, 0.0458418, 0.5967296)
 
 
 def test_stiff_hertz_at_the_coarsest_fixed_step():
-    """Chrome Hertz (contact time 99 us at 0.6 m/s) with fixed steps: 1e-4 s, one step per
-    contact, is the coarsest that runs (its answer is off by v_imp itself: a contact
-    resolved by one step); the verified run sees its twin differ and halves the step until
+    """Chrome Hertz (contact time 86 us at 0.6 m/s) with fixed steps.  The explicit contact
+    force is stable for omega dt <= 2 of the stiffest contact mode: omega^2 <= 2 k/m for
+    the middle sphere touching both neighbours (Gershgorin), k = dF/dxi at the estimated
+    maximum overlap, so 3.02e-5 s is the coarsest allowed step; 3e-5 s, about three steps
+    per contact, runs and its verified run sees its twin differ and halves the step until
     the velocities are within 1 % of v_imp of LAMMPS, with an honest estimate (measured:
-    level 7, dt 7.8e-7 s, 348 steps in all, 4.5e-5 v_imp from LAMMPS).  At 2e-4 s the
-    explicit contact force is unstable: the run stops with the diagnostic (time, step,
-    cause), never a result."""
+    level 6, dt 4.7e-7 s, 571 steps in all, 1e-5 v_imp from LAMMPS).  Coarser
+    fixed steps (1e-4 s: the touch is located, so the contact starts at zero overlap and
+    the next step overshoots) are refused up front in one line naming --dt and the limit,
+    never a result with impossible physics."""
     r = sc.run("newtons-cradle", engine="mujoco", law="hertz", v_imp=0.6, start="contact",
-               dt_policy="fixed", dt=1e-4)
+               dt_policy="fixed", dt=3e-5)
     _finite(r)
     a = r.accuracy
     err = max(abs(r.velocities[f"sphere_{i + 1}"][0] - LAMMPS_HERTZ[i]) for i in range(3)) / 0.6
     assert a["converged"] and r.outcome == "striker_reverses" and a["reported_level"] >= 3
     assert err <= a["velocity_error"] + 1e-7 and err <= 0.01
     default = sc.run("newtons-cradle", engine="mujoco", law="hertz", v_imp=0.6, start="contact",
-                     dt_policy="fixed", dt=1e-4, verify=False)
-    assert max(abs(default.velocities[f"sphere_{i + 1}"][0] - LAMMPS_HERTZ[i]) for i in range(3)) / 0.6 > 0.1
-    with pytest.raises(RunUnstable) as info:
-        sc.run("newtons-cradle", engine="mujoco", law="hertz", v_imp=0.6, start="contact",
-               dt_policy="fixed", dt=2e-4)
-    assert "runaway kinetic energy" in info.value.why and info.value.where["t"] > 0.0
+                     dt_policy="fixed", dt=3e-5, verify=False)
+    # three steps per contact: off LAMMPS by more than the 1 % asked (so it must refine)
+    assert max(abs(default.velocities[f"sphere_{i + 1}"][0] - LAMMPS_HERTZ[i]) for i in range(3)) / 0.6 > 0.02
+    for dt in (1e-4, 2e-4):
+        with pytest.raises(sc.ParameterError, match=r"--dt=0\.000[12] s .*omega dt > 2.*up to 3\.02e-05 s"):
+            sc.run("newtons-cradle", engine="mujoco", law="hertz", v_imp=0.6, start="contact",
+                   dt_policy="fixed", dt=dt)
 
 
 def _energy(rig, st):

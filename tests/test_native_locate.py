@@ -49,7 +49,7 @@ CASES = {
     # dry touches of Newton's cradle (the touch guard's band); from contact on coarse fixed
     # steps, located at iterations where contacts start and end (the events fired first)
     "newtons-cradle": ("newtons-cradle", None, {}, None),
-    "newtons-cradle-contact-fixed": ("newtons-cradle", None, {"law": "hertz", "start": "contact"}, fixed(1e-4)),
+    "newtons-cradle-contact-fixed": ("newtons-cradle", None, {"law": "hertz", "start": "contact"}, fixed(3e-5)),
     # coarse fixed steps from film contact: a step located at the iteration of a rebound
     # impulse (its trials hold the impulse and start from the post-impulse speeds)
     "stokes-hmu_ss_tn-2.0-contact-fixed": ("stokes-cradle", "hmu_ss_tn", {"v_imp": 2.0, "start": "contact"}, fixed(3e-5)),

@@ -86,7 +86,7 @@ def _accuracy(r):
 @pytest.mark.parametrize("case", [
     ("stokes-cradle", "hmu_cs_tk", {"v_imp": 1.38}, {}),                  # converged at level 1
     ("oblique-free", "fig6.3", {"St": 0.1, "theta0": 30.0}, {"budget": "levels=2"}),
-    ("newtons-cradle", None, {"law": "hertz", "v_imp": 0.6, "start": "contact"}, {"dt": 1e-4}),  # refines to level 7
+    ("newtons-cradle", None, {"law": "hertz", "v_imp": 0.6, "start": "contact"}, {"dt": 3e-5}),  # refines (coarsest stable step)
 ], ids=["stokes-1.38", "srs-free30", "hertz-fixed"])
 def test_verified_runs(case):
     """The verified path (the run refined level by level until its twin agrees): every

@@ -8,7 +8,8 @@ line like a scene parameter out of range.
 
 Fixed step and strings: semi-implicit Euler is unstable on the strings' stretch mode for
 w dt > 2 (:data:`stokes_cradle.runners.rig.dt_policy.STRING_OMEGA_DT`); a fixed step past
-that is refused (the adaptive policy caps its free-flight step itself).
+that is refused (the adaptive policy caps its free-flight step itself); so is a fixed step
+past omega dt = 2 of a dry contact (:mod:`.contact_stability`).
 
 Budget (:func:`minimum_steps`): a *lower bound* on the steps the run needs, from what is
 certain before it starts, compared with ``max_steps`` (:func:`check_step_budget`):
@@ -36,6 +37,7 @@ import math
 
 from stokes_cradle.runners.rig.dt_policy import NumericalSettings, STRING_OMEGA_DT, string_mode_omega, \
     string_step_limit
+from stokes_cradle.runners.rig.contact_stability import check_fixed_contact_step
 from stokes_cradle.runners.rig.film import rebound_gap
 from stokes_cradle.runners.rig.lubrication import film_integral
 from stokes_cradle.runners.rig.settings import (  # noqa: F401 - handed on (their old home)
@@ -142,6 +144,7 @@ def check_step_budget(spec, rig, models, settings: NumericalSettings, v_ref: flo
     one line naming what makes it long and what would fit."""
     check_ranges(settings)
     check_fixed_step(settings, rig)
+    check_fixed_contact_step(settings, models, v_ref)
     cap = settings.max_steps
     # the counts at the film distance's ceiling are no smaller (every count grows with D, and
     # rounding keeps the order): if they fit, the lower bounds fit, and the bisection is saved

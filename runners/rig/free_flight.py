@@ -40,6 +40,11 @@ class FreeFlight:
         self.fixed = policy.fixed
         self.dt = s.dt_fixed if policy.fixed else s.dt_coarse
         self.dt_coarse = s.dt_coarse
+        # how far ahead (s) a pair's approach must stay clear of its range or touch: the step
+        # the adaptive policy would shorten (its own rules); on fixed steps, which no rule
+        # shortens, the step would cross an event the loop locates (docs/physics.md 9.6), so
+        # twice the step, a margin for the closing acceleration of the zero-force step
+        self.reach = 2.0 * s.dt_fixed if policy.fixed else s.dt_coarse
         self.usable = policy.fixed or self.dt >= s.dt_min
         self.stepper = stepper
         self.halves, self.e_max = tuple((0.5 * M, 0.5 * I) for M, I in zip(masses, inertias)), e_max
@@ -107,7 +112,7 @@ def coast(c: FreeFlight, st, steps: int):
     t_max, max_steps = c.t_max, c.max_steps
     scene, settle_speed, beta_stop, strings = c.settle_args
     settled_fn = outcomes.settled
-    dt, dt_coarse, fixed = c.dt, c.dt_coarse, c.fixed
+    dt, reach = c.dt, c.reach
     pairs = c.pairs
     sqrt = math.sqrt
     n = 0
@@ -128,13 +133,13 @@ def coast(c: FreeFlight, st, steps: int):
             if kind == 0:  # wet
                 if not (x > x_tol and x > x_eng and x >= X and x > x_rup):
                     break
-                if v > 0.0 and (x - v * dt < X or (not fixed and (x - xr) / v < dt)):
+                if v > 0.0 and (x - v * dt < X or (x - xr) / v < reach):
                     break
             elif kind == 1:  # dry
-                if not x >= 0.0 or (not fixed and v > 0.0 and x < v * dt_coarse):
+                if not x >= 0.0 or (v > 0.0 and x < v * reach):
                     break
             else:  # hard
-                if not x > 0.0 or (not fixed and v > 0.0 and max(x / v, hov / v) < dt):
+                if not x > 0.0 or (v > 0.0 and max(x / v, hov / v) < reach):
                     break
             kin.append((x, (nx, ny, nz), v, None))
         else:

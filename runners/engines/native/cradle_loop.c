@@ -54,10 +54,11 @@ static int coast_alive(const cr_run *run) {
     return 1;
 }
 
-/* run_loop._coast's conditions on one state: every pair far outside its range, the coarse step */
+/* free_flight.coast's conditions on one state: every pair far outside its range, nothing
+ * crossed within FreeFlight.reach (the adaptive policy's coarse step; twice the fixed step) */
 static int coast_quiet(const cr_run *run, const cr_kin *kin, double dt) {
-    double dt_coarse = run->dt_coarse;
-    int k, fixed = run->fixed;
+    double reach = run->fixed ? 2.0 * run->dt_fixed : run->dt_coarse;
+    int k;
     for (k = 0; k < run->n_pairs; k++) {
         const cr_pair *pm = &run->pair[k];
         double x = kin[k].x, v = kin[k].v;
@@ -65,16 +66,16 @@ static int coast_quiet(const cr_run *run, const cr_kin *kin, double dt) {
             double x_tol = pm->x_range * (1.0 + 1e-5), x_eng = pm->x_range * (1.0 + 1e-5);
             double X = pm->x_max, x_rup = pm->bridge ? pm->x_rupture : -INFINITY, xr = pm->x_range;
             if (!(x > x_tol && x > x_eng && x >= X && x > x_rup)) return 0;
-            if (v > 0.0 && (x - v * dt < X || (!fixed && (x - xr) / v < dt))) return 0;
+            if (v > 0.0 && (x - v * dt < X || (x - xr) / v < reach)) return 0;
         } else if (pm->kind == CR_DRY) {
-            if (!(x >= 0.0) || (!fixed && v > 0.0 && x < v * dt_coarse)) return 0;
+            if (!(x >= 0.0) || (v > 0.0 && x < v * reach)) return 0;
         } else {
             double hov = run->hard_overlap * pm->Ri, a, b;
             if (!(x > 0.0)) return 0;
-            if (!fixed && v > 0.0) {
+            if (v > 0.0) {
                 a = x / v;
                 b = hov / v;
-                if ((b > a ? b : a) < dt) return 0;
+                if ((b > a ? b : a) < reach) return 0;
             }
         }
     }
