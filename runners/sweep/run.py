@@ -263,6 +263,14 @@ def run_sweep(grid: Grid, out: Path | None = None, *, workers: int | None = None
     inputs = grid.names + tuple(k for k in grid.fixed if k not in grid.names)
     if not frame and not before and (out is None or table_format(out) == "csv"):
         return _rows_out(rows, inputs, grid, out, new, force, journal, report, t0)
+    df, report = _frame_out(rows, inputs, grid, out, new, force, journal, report, t0)
+    return (df if frame else df.to_dict("records")), report
+
+
+def _frame_out(rows, inputs, grid: Grid, out: Path | None, new: list, force: bool, journal, report, t0):
+    """The end of :func:`run_sweep` with a DataFrame: the table written by
+    :func:`write_table`, the journal removed, the report filled in; returns (the
+    DataFrame, the report)."""
     df = to_frame(rows, inputs, grid.engines)
     df.attrs["sweep_id"] = grid.sweep_id
     df.attrs["axes"] = list(grid.names)
@@ -275,7 +283,7 @@ def run_sweep(grid: Grid, out: Path | None = None, *, workers: int | None = None
     for s in df["status"] if "status" in df.columns else []:
         report.status[s] = report.status.get(s, 0) + 1
     report.wall_s = time.perf_counter() - t0
-    return (df if frame else df.to_dict("records")), report
+    return df, report
 
 
 def _rows_out(rows, inputs, grid: Grid, out: Path | None, new: list, force: bool, journal, report, t0):
