@@ -76,3 +76,10 @@ def test_too_stiff_fixed_step_is_refused_in_one_line():
     the CLI exits 2 with that line."""
     with pytest.raises(sc.ParameterError, match=r"--dt=0\.0003 s .*lsd.*omega dt > 2.*up to 3\.28e-05 s"):
         sc.run("newtons-cradle", engine="mujoco", law="lsd", dt_policy="fixed", dt=3e-4, verify=False)
+
+
+def test_native_baseline_is_not_refused():
+    """The refusal is about our explicit contact force: a native-contact baseline (MuJoCo's
+    own sphere contacts, nothing of ours injected) runs at the same step."""
+    r = sc.run("newtons-cradle", engine="mujoco-native", law="lsd", dt_policy="fixed", dt=3e-4, verify=False)
+    assert r.steps > 0 and r.extra["kernel"]["loop"] == "python"

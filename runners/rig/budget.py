@@ -138,13 +138,15 @@ def minimum_steps(spec, rig, models, settings: NumericalSettings, v_ref: float, 
     return out
 
 
-def check_step_budget(spec, rig, models, settings: NumericalSettings, v_ref: float) -> None:
-    """Ranges, the fixed step against the strings, and :func:`minimum_steps` against
-    ``max_steps``: a run that could only end at the step limit is refused up front with
-    one line naming what makes it long and what would fit."""
+def check_step_budget(spec, rig, models, settings: NumericalSettings, v_ref: float, injected: bool = True) -> None:
+    """Ranges, the fixed step against the strings (and against our dry contacts when
+    ``injected``: not on a native-contact baseline, whose engine computes its own), and
+    :func:`minimum_steps` against ``max_steps``: a run that could only end at the step
+    limit is refused up front with one line naming what makes it long and what would fit."""
     check_ranges(settings)
     check_fixed_step(settings, rig)
-    check_fixed_contact_step(settings, models, v_ref)
+    if injected:
+        check_fixed_contact_step(settings, models, v_ref)
     cap = settings.max_steps
     # the counts at the film distance's ceiling are no smaller (every count grows with D, and
     # rounding keeps the order): if they fit, the lower bounds fit, and the bisection is saved

@@ -139,7 +139,7 @@ class RigRun:
         self.models = models = pair_models(spec, rig, v_ref)
         # ranges of the numerics, a fixed step the strings carry, the step budget (issue 10);
         # then the adaptive free-flight step capped by the strings' stretch mode
-        check_step_budget(spec, rig, models, settings, v_ref)
+        check_step_budget(spec, rig, models, settings, v_ref, injected=not info.native)
         self.settings = settings = with_string_step_limit(settings, rig)
         self.masses = masses = [sp.mass for sp in rig.spheres]
         self.inertias = inertias = [sp.inertia for sp in rig.spheres]
