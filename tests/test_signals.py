@@ -143,6 +143,10 @@ def test_an_interrupted_verified_run_leaves_a_readable_log_saying_where_it_stopp
 #: itself is the normal one): the signal lands exactly there, every time
 _SIGINT_AT_IMPORT = """
 import os, signal, sys
+# as a user's shell starts a command: SIGINT unblocked and Python's own handler (a test
+# worker's thread may pass on a blocked mask or an ignored SIGINT to its children)
+signal.pthread_sigmask(signal.SIG_UNBLOCK, [signal.SIGINT])
+signal.signal(signal.SIGINT, signal.default_int_handler)
 target = sys.argv[1]
 class SigintAt:
     def find_spec(self, name, path=None, target_=None):
