@@ -284,10 +284,13 @@ def cmd_run(args) -> int:
     ctx = args.ctx
     ctx.inputs = _run_inputs(args)
     spec, scene_file, set_numerics = _load(args)
-    settings, given = file_numerics(scene_file, args.dt_policy, args.dt,
-                                    _pairs(getattr(args, "numerics", None), "--numerics", "rotation_step=1e-3"),
-                                    set_numerics)
     numerics_given = bool(args.dt_policy or args.dt or getattr(args, "numerics", None) or set_numerics)
+    if args.engine == "theory" and scene_file is None and not numerics_given:
+        settings, given = None, {}  # the theory has no numerical settings (and needs no rig module: ~1.5 ms)
+    else:
+        settings, given = file_numerics(scene_file, args.dt_policy, args.dt,
+                                        _pairs(getattr(args, "numerics", None), "--numerics", "rotation_step=1e-3"),
+                                        set_numerics)
     for warning in ignored_inputs(spec, args.engine, _parse_sets(args.set), numerics_given):
         print(f"cradle: warning: {warning}", file=sys.stderr)
     for warning in verification_notes(args.engine, args.tol, not args.no_verify, args.budget):
