@@ -143,6 +143,9 @@ class EventGuards:
                     G0 = min(G0, x / sc)
         return out, G0
 
+    def _through_a_film(self, kin1: list) -> bool:
+        return any(kin1[k][0] <= 0.0 for k, *_rest in self.phys.lubricated_pairs)
+
     def trial_speeds(self, kin0: list, kin1: list, st1) -> list:
         """Every pair's physical approach speed at a trial state (as the film logic will
         read it there: FilmStates.transitions), nothing stored."""
@@ -156,12 +159,17 @@ class EventGuards:
         return v
 
     def value(self, guards: list, kin0: list, kin1: list, st1) -> float:
-        """G at a trial state: the smallest scaled guard (< 0: that event was crossed)."""
+        """G at a trial state: the smallest scaled guard (< 0: that event was crossed).
+        -inf where a speed guard needs the films' speeds and a film's gap is at or below
+        zero there: the trial went through that film (no lubrication speed exists at x <= 0,
+        eq. 2.6's log diverges), so the step is too long and the root finder shortens it."""
         models, rts = self.phys.models, self.phys.rt
         G = math.inf
         v = None
         for k, kind, sc, c in guards:
             x = kin1[k][0]
+            if (kind == REB or kind == ARREST) and v is None and self._through_a_film(kin1):
+                return -math.inf
             if kind == REB:
                 if v is None:
                     v = self.trial_speeds(kin0, kin1, st1)

@@ -199,6 +199,9 @@ double cr_guards_value(cr_run *run, const cr_kin *kin1) {
         double sc = run->guard_sc[g], c = run->guard_c[g], x = kin1[k].x, val;
         if ((kind == CR_G_REB || kind == CR_G_ARREST) && !have_v) {
             int q;
+            /* a film's gap at or below zero: the trial went through it (EventGuards.value) */
+            for (q = 0; q < run->n_pairs; q++)
+                if (run->pair[q].lub_index >= 0 && kin1[q].x <= 0.0) return -INFINITY;
             for (q = 0; q < run->n_pairs; q++) v[q] = kin1[q].v;
             if (run->n_lub) {
                 double lags[CR_MAX_PAIRS];
