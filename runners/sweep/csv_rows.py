@@ -2,7 +2,7 @@
 ``to_csv`` (:func:`stokes_cradle.runners.sweep.table.to_frame`, then ``to_csv(index=False)``).
 
 ``cradle sweep ... --out FILE.csv`` needs no DataFrame: importing pandas costs a fresh
-process ~0.3 s (more than the issue-22 sweep's 240 points on the pool), so the command
+process ~0.4 s beyond numpy (more than the issue-22 sweep's 240 points on two threads), so the command
 line writes its CSV here and the Python API (``sc.sweep``, which returns a DataFrame)
 goes on building one.  What pandas does to a column is restated per column: a column of
 ints only is written as ints, ints with a missing value (None or NaN) or mixed with floats
