@@ -64,6 +64,35 @@ static int ev_xv(cr_run *run, int k, int code, double x, double v) {
     return 1;
 }
 
+/* the rebound impulse m (1 + e_dry) v (eq. 2.4) and the film in rebound: the event (code)
+ * with (x, v, x_reb, criterion); NULL if the event buffer is full (Python takes it) */
+static double *rebound(cr_run *run, const cr_pair *pm, cr_rt *r, int k, int code, double x, double v, double x_reb,
+                       double crit) {
+    double *e;
+    run->imp[k] = pm->m * (1.0 + pm->e_dry) * v;
+    r->film = CR_REBOUND;
+    r->bounced = 1.0;
+    e = ev_push(run, k, code);
+    if (!e) return NULL;
+    e[3] = x;
+    e[4] = v;
+    e[5] = x_reb;
+    e[6] = crit;
+    return e;
+}
+
+/* the pair leaves its film at x_f: the event (code) with (x, v) and the out record */
+static int separate(cr_run *run, const cr_pair *pm, cr_rt *r, int k, int code, double x, double v) {
+    double *e;
+    r->film = CR_SEPARATED;
+    e = ev_push(run, k, code);
+    if (!e) return 0;
+    e[3] = x;
+    e[4] = v;
+    record_out(run, pm, run->kin[k].n, e, 5);
+    return 1;
+}
+
 /* FilmStates._wet at a state of a wet pair that engaged or is in its range (not a turning
  * pair): its transition, events and impulse (run->imp[k]); 1 done, 0 Python takes it.
  * Over 80 lines as _wet is: one branch per film state over plain doubles, kept in _wet's
@@ -99,15 +128,8 @@ int cr_fire_wet(cr_run *run, int k, double x, double v) {
         if (x <= x_reb) {
             r->x_reb = x_reb;
             r->crit = crit;
-            run->imp[k] = pm->m * (1.0 + pm->e_dry) * v;
-            r->film = CR_REBOUND;
-            r->bounced = 1.0;
-            e = ev_push(run, k, CR_EV_REBOUND_AGAIN);
+            e = rebound(run, pm, r, k, CR_EV_REBOUND_AGAIN, x, v, x_reb, crit);
             if (!e) return 0;
-            e[3] = x;
-            e[4] = v;
-            e[5] = x_reb;
-            e[6] = crit;
             e[7] = film;
             return 1;
         }
@@ -117,15 +139,7 @@ int cr_fire_wet(cr_run *run, int k, double x, double v) {
         if (v > 0.0 && x <= x_reb) {
             double x_lim = x_reb < pm->x_range ? x_reb : pm->x_range;
             if (r->x_prev > x_lim && x < (1.0 - run->rebound_tolerance) * x_lim) return 0; /* jumped: Python fails */
-            run->imp[k] = pm->m * (1.0 + pm->e_dry) * v;
-            r->film = CR_REBOUND;
-            r->bounced = 1.0;
-            e = ev_push(run, k, CR_EV_REBOUND);
-            if (!e) return 0;
-            e[3] = x;
-            e[4] = v;
-            e[5] = x_reb;
-            e[6] = r->crit;
+            return rebound(run, pm, r, k, CR_EV_REBOUND, x, v, x_reb, r->crit) != NULL;
         } else if (v < va && cr_lub_stops(pm, x, v, 1, pm->x_b > x_reb ? pm->x_b : x_reb)) {
             r->film = CR_AGGLOMERATED;
             r->stuck = 1.0;
@@ -133,12 +147,7 @@ int cr_fire_wet(cr_run *run, int k, double x, double v) {
         }
     } else if (film == CR_REBOUND) {
         if (x >= pm->x_f) {
-            r->film = CR_SEPARATED;
-            e = ev_push(run, k, CR_EV_SEPARATED);
-            if (!e) return 0;
-            e[3] = x;
-            e[4] = v;
-            record_out(run, pm, n, e, 5);
+            return separate(run, pm, r, k, CR_EV_SEPARATED, x, v);
         } else if (v >= 0.0 || (v > -va && !pm->bridge && cr_lub_stops(pm, x, -v, 0, 0.0))) {
             r->film = CR_AGGLOMERATED;
             r->stuck = 1.0;
@@ -146,12 +155,7 @@ int cr_fire_wet(cr_run *run, int k, double x, double v) {
         }
     } else if (film == CR_AGGLOMERATED) {
         if (x >= pm->x_f) {
-            r->film = CR_SEPARATED;
-            e = ev_push(run, k, CR_EV_SEPARATED_STUCK);
-            if (!e) return 0;
-            e[3] = x;
-            e[4] = v;
-            record_out(run, pm, n, e, 5);
+            return separate(run, pm, r, k, CR_EV_SEPARATED_STUCK, x, v);
         } else if (v > va) {
             r->film = CR_APPROACH;
             return ev_xv(run, k, CR_EV_REAPPROACH, x, v);
