@@ -55,8 +55,10 @@ class InlineExecutor:
 class ThreadExecutor:
     """Tasks on ``workers`` threads of this process: no start-up, no pickling.  Only the
     compiled MuJoCo loop steps with the GIL released, so the threads overlap that part of
-    a run and take turns on the rest (events, set-up): on the 2-core machine slower than
-    the pool (docs/benchmarks.md, section g); there for where processes do not fit."""
+    a run and take turns on the rest (set-up, the end of the run): on the 2-core machine
+    the fastest executor for a MuJoCo sweep, level with the pool verified, and slower than
+    the pool for the theory and PyBullet, whose work holds the GIL (docs/sweeps.md,
+    docs/benchmarks.md section g)."""
 
     name = "threads"
 
