@@ -193,7 +193,8 @@ def _sweep_parser(sub, engines, raw) -> None:
                    "(tcp://host:8786), or 'local' for a LocalCluster on 127.0.0.1 (the dask extra: pip install distributed)")
     p.add_argument("--executor", choices=SWEEP_EXECUTORS, help="where the points run on this machine: inline (this "
                    "process), pool (--workers processes) or threads (--workers threads of this process); default: "
-                   "pool, inline for one worker or one task (docs/sweeps.md)")
+                   "threads when every engine is mujoco on the compiled loop (its stepping releases the GIL), "
+                   "else pool; inline for one worker or one task (docs/sweeps.md)")
     p.add_argument("--no-share-swing", action="store_true", help="rig engines: step every point's release swing "
                    "(default: points that differ only in mu take it from the first of them; the same rows)")
     p.add_argument("--force", action="store_true", help="overwrite a different sweep's FILE and journal")

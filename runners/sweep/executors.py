@@ -202,11 +202,26 @@ class DaskExecutor:
 EXECUTORS = ("inline", "pool", "threads")
 
 
+def steps_without_the_gil(engines: Iterable[str], kernel: str | None = None) -> bool:
+    """Whether every engine of a sweep steps its runs with Python's GIL released: MuJoCo
+    through the compiled loop (``kernel`` not 'python' and the compiled driver usable), whose
+    C stepping is most of a point; threads then overlap that part, with no pool to start and
+    nothing to pickle (docs/sweeps.md: the fastest executor for such a sweep on two cores)."""
+    engines = tuple(engines)
+    if kernel == "python" or not engines or any(e != "mujoco" for e in engines):
+        return False
+    from stokes_cradle.runners.engines.native.loader import mujoco_status
+
+    return mujoco_status()[0]
+
+
 def make_executor(*, workers: int | None, dask: str | None, engines: Iterable[str], n_tasks: int,
-                  kind: str | None = None):
+                  kind: str | None = None, kernel: str | None = None):
     """The executor a sweep asks for: Dask if ``dask`` is given; else ``kind`` ('inline',
-    'pool', 'threads'), by default a pool of ``workers`` (default: the cores this process
-    may use), or in-process when one worker or one task would do."""
+    'pool', 'threads'); by default in-process when one worker or one task would do, else
+    ``workers`` threads for a sweep whose engines all step without the GIL
+    (:func:`steps_without_the_gil`, with the runs' ``kernel``), else a pool of ``workers``
+    processes (default: the cores this process may use)."""
     if workers is not None and int(workers) < 1:
         raise UsageError(f"option --workers={workers} is not allowed: a whole number >= 1")
     if kind is not None and kind not in EXECUTORS:
@@ -218,6 +233,6 @@ def make_executor(*, workers: int | None, dask: str | None, engines: Iterable[st
         return DaskExecutor(dask, n, engines)
     if kind == "inline" or (kind is None and (n == 1 or n_tasks <= 1)):
         return InlineExecutor(engines)
-    if kind == "threads":
+    if kind == "threads" or (kind is None and steps_without_the_gil(engines, kernel)):
         return ThreadExecutor(min(n, max(n_tasks, 1)), engines)
     return PoolExecutor(min(n, max(n_tasks, 1)), engines)

@@ -234,7 +234,8 @@ def run_sweep(grid: Grid, out: Path | None = None, *, workers: int | None = None
     executor = None
     try:
         if tasks:
-            executor = make_executor(workers=workers, dask=dask, engines=grid.engines, n_tasks=len(tasks), kind=kind)
+            executor = make_executor(workers=workers, dask=dask, engines=grid.engines, n_tasks=len(tasks), kind=kind,
+                                     kernel=run_options.get("kernel"))
             report.executor = executor.name + (f" ({executor.workers} workers)" if hasattr(executor, "workers") else "")
             bar = _progress(sum(len(t["points"]) for t in tasks), grid, progress)
             try:
