@@ -14,14 +14,8 @@ from __future__ import annotations
 import pytest
 
 import stokes_cradle as sc
+from run_record import run_record
 
-
-def _record(r):
-    """Everything a run answers that the four paths must share, to the bit."""
-    return (r.outcome, r.steps, r.sim_time, r.velocities, r.restitution, r.numbers,
-            [(e["t"], e["pair"], e["event"], e["detail"]) for e in r.events], r.extra["pairs"],
-            r.extra.get("contacts"), r.extra.get("event_trials"), r.extra.get("events_located"),
-            r.extra.get("events_unlocated"))
 
 
 def _four_ways(tmp_path, **kw):
@@ -47,9 +41,9 @@ CASES = {
 @pytest.mark.parametrize("case", list(CASES))
 def test_python_compiled_logged_unlogged_agree(case, tmp_path):
     runs = _four_ways(tmp_path, **CASES[case])
-    ref = _record(runs["python", True])
+    ref = run_record(runs["python", True])
     for key, r in runs.items():
-        assert _record(r) == ref, key
+        assert run_record(r) == ref, key
     r = runs["python", False]
     # every touch and separation located: 2 touches (1-2, then 2-3 of the touching targets,
     # which start at zero gap and are not crossed) and their separations

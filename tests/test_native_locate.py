@@ -19,16 +19,11 @@ from stokes_cradle.runners.engines.native import loader
 from stokes_cradle.runners.rig.dt_policy import NumericalSettings, fixed
 from stokes_cradle.runners.rig.run_loop import run
 from stokes_cradle.scenes.catalog import resolve
+from run_record import run_record
 
 if not loader.mujoco_status()[0]:  # pragma: no cover - only where the install could not compile
     pytest.skip(f"compiled MuJoCo loop unavailable: {loader.mujoco_status()[1]}", allow_module_level=True)
 
-
-def _record(r):
-    return (r.outcome, r.steps, r.sim_time, r.velocities, r.restitution, r.numbers,
-            [(e["t"], e["pair"], e["event"], e["detail"]) for e in r.events], r.extra["pairs"],
-            r.extra.get("contacts"), r.extra.get("event_trials"), r.extra.get("events_located"),
-            r.extra.get("events_unlocated"), r.extra.get("provisional_outcome"))
 
 
 def _located(r) -> int:
@@ -66,7 +61,7 @@ def test_located_in_c_as_in_python(name):
     a = run(spec, "mujoco", settings, kernel="python")
     b = run(spec, "mujoco", settings, kernel="compiled")
     assert a.extra["kernel"]["loop"] == "python" and b.extra["kernel"]["loop"] == "compiled"
-    assert _record(a) == _record(b)
+    assert run_record(a) == run_record(b)
     assert _located(b) > 0
     assert b.extra["kernel"]["located_steps"] == _located(b)  # every one in C: no 'crossed' hand-back
     if name.endswith("narrow"):
@@ -79,5 +74,5 @@ def test_pybullet_still_hands_the_crossed_step_back():
     spec = resolve("stokes-cradle", "hmu_cs_tk", {"v_imp": 1.38})
     a = run(spec, "pybullet", kernel="python")
     b = run(spec, "pybullet", kernel="compiled")
-    assert _record(a) == _record(b) and _located(b) > 0
+    assert run_record(a) == run_record(b) and _located(b) > 0
     assert b.extra["kernel"]["located_steps"] == 0

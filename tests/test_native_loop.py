@@ -31,18 +31,13 @@ from stokes_cradle.runners.errors import RunUnstable
 from stokes_cradle.runners.rig.run_loop import run
 from stokes_cradle.scenes.catalog import SCENES, resolve
 from stokes_cradle.scenes.rig_builder import rig_from_spec
+from run_record import run_record
 
 if not loader.kernel_status()[0]:  # pragma: no cover - only where the install could not compile
     pytest.skip(f"compiled loop unavailable: {loader.kernel_status()[1]}", allow_module_level=True)
 
 REFS = json.loads((Path(__file__).parent / "data" / "self_convergence_references.json").read_text())["cases"]
 
-
-def _record(r):
-    return (r.outcome, r.steps, r.sim_time, r.velocities, r.restitution, r.numbers,
-            [(e["t"], e["pair"], e["event"], e["detail"]) for e in r.events], r.extra["pairs"],
-            r.extra.get("contacts"), r.extra.get("event_trials"), r.extra.get("events_located"),
-            r.extra.get("events_unlocated"), r.extra.get("provisional_outcome"))
 
 
 def _both(spec, engine, settings=None, **kw):
@@ -59,7 +54,7 @@ SCENE_CASES = [(name, None) for name in SCENES] + [(name, p) for name, sd in SCE
 @pytest.mark.parametrize("scene,preset", SCENE_CASES, ids=[f"{s}[{p or 'default'}]" for s, p in SCENE_CASES])
 def test_every_scene_and_preset(scene, preset, engine):
     a, b = _both(resolve(scene, preset, {}), engine)
-    assert _record(a) == _record(b)
+    assert run_record(a) == run_record(b)
     assert b.extra["kernel"]["compiled_steps"] >= 0.9 * b.steps  # the compiled loop took the run
 
 
@@ -74,7 +69,7 @@ def test_every_hard_case(name, engine):
     spec = resolve(case["scene"], case["preset"], case["values"])
     settings = NumericalSettings(**case["numerics"]) if case.get("numerics") else None
     a, b = _both(spec, engine, settings)
-    assert _record(a) == _record(b)
+    assert run_record(a) == run_record(b)
 
 
 def _accuracy(r):
@@ -98,7 +93,7 @@ def test_verified_runs(case):
     budget = opts.get("budget")
     a = execute(spec, "mujoco", settings, budget=budget, kernel="python")
     b = execute(spec, "mujoco", settings, budget=budget, kernel="compiled")
-    assert _record(a) == _record(b) and _accuracy(a) == _accuracy(b)
+    assert run_record(a) == run_record(b) and _accuracy(a) == _accuracy(b)
     assert len(b.accuracy["levels"]) >= 2
 
 
@@ -131,7 +126,7 @@ def test_logged_runs(scene, preset, over, engine):
     la, lb = _Recording(), _Recording()
     a = run(spec, engine, log=la, kernel="python")
     b = run(spec, engine, log=lb, kernel="compiled")
-    assert _record(a) == _record(b) and b.extra["kernel"]["compiled_steps"] > 0.9 * b.steps
+    assert run_record(a) == run_record(b) and b.extra["kernel"]["compiled_steps"] > 0.9 * b.steps
     assert len(la.calls) == len(lb.calls) > b.steps
     assert la.calls == lb.calls
 
@@ -143,7 +138,7 @@ def test_every_dry_law(law):
     for over in ({"law": law, "start": "contact"}, {"law": law, "gap_23": 1e-4}):
         for engine in ("mujoco", "pybullet"):
             a, b = _both(resolve("newtons-cradle", None, over), engine)
-            assert _record(a) == _record(b)
+            assert run_record(a) == run_record(b)
 
 
 @pytest.mark.parametrize("engine", ["mujoco", "pybullet"])
@@ -151,7 +146,7 @@ def test_fixed_policy(engine):
     for spec, dt in ((resolve("wet-pair", "fig6.2", {"v_imp": 0.3, "start": "contact"}), 2e-6),
                      (resolve("stokes-cradle", "hmu_cs_tk", {"v_imp": 1.2, "start": "contact"}), 1e-6)):
         a, b = _both(spec, engine, fixed(dt))
-        assert _record(a) == _record(b)
+        assert run_record(a) == run_record(b)
 
 
 def test_unstable_stops_say_the_same():
@@ -170,7 +165,7 @@ def test_unstable_stops_say_the_same():
             with pytest.raises(RunUnstable) as info:
                 run(spec if "rig" not in kwargs else release, "mujoco", kernel=kernel, **kwargs)
             e = info.value
-            out.append((str(e), e.where, _record(e.result) if e.result.extra.get("pairs") else e.result.steps))
+            out.append((str(e), e.where, run_record(e.result) if e.result.extra.get("pairs") else e.result.steps))
         assert why in out[0][0]
         assert out[0] == out[1]
 

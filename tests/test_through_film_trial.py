@@ -9,15 +9,12 @@ import math
 import pytest
 
 import stokes_cradle as sc
+from run_record import run_record
 
 CASES = [
     dict(v_imp=2.0, mu=1.0, dt=1e-5),
     dict(v_imp=2.0, mu=0.3, dt=5e-5, n_spheres=5),
 ]
-
-
-def _comparable(r):
-    return (r.outcome, r.velocities, r.restitution, r.events, r.steps, r.sim_time)
 
 
 @pytest.mark.parametrize("case", CASES)
@@ -26,7 +23,7 @@ def test_a_trial_through_a_film_is_shortened_the_same_on_both_loops(case):
     dt = kw.pop("dt")
     runs = [sc.run("stokes-cradle", engine="mujoco", kernel=k, verify=False, dt_policy="fixed", dt=dt, **kw)
             for k in ("python", "compiled")]
-    assert _comparable(runs[0]) == _comparable(runs[1])  # the same steps, bit for bit
+    assert run_record(runs[0]) == run_record(runs[1])  # the same steps, bit for bit
     r = runs[0]
     assert r.extra["events_located"] >= 1
     # line momentum along the chain: the striker's is shared out, not made (within 1 %,
