@@ -101,12 +101,16 @@ def refined(settings: NumericalSettings | None, level: int) -> NumericalSettings
     steps = int(min(s.max_steps / f, 1e10))  # (the step cap's allowed range ends at 1e10)
     if s.policy == "fixed":
         return s.with_(max_steps=steps, **_in_range({"dt": s.dt_fixed * f}))
-    names = {fl.name for fl in fields(NumericalSettings)}
-    changes = {n: getattr(s, n) * f for n in HALVED if n in names}
-    changes.update({n: getattr(s, n) / f for n in DOUBLED if n in names})
+    changes = {n: getattr(s, n) * f for n in HALVED if n in _FIELD_NAMES}
+    changes.update({n: getattr(s, n) / f for n in DOUBLED if n in _FIELD_NAMES})
     if s.dt is not None:
         changes["dt"] = s.dt * f
     return s.with_(max_steps=steps, **_in_range(changes))
+
+
+#: the fields of NumericalSettings, and (name, default value) of each in field order
+_FIELD_NAMES = frozenset(f.name for f in fields(NumericalSettings))
+_DEFAULT_VALUES = tuple((f.name, getattr(NumericalSettings(), f.name)) for f in fields(NumericalSettings))
 
 
 def _in_range(changes: dict) -> dict:
@@ -124,11 +128,16 @@ def _in_range(changes: dict) -> dict:
     return out
 
 
-def numerics_of(settings: NumericalSettings) -> dict[str, Any]:
-    """The settings that differ from the defaults (what --numerics/--dt/--dt-policy give)."""
-    base = NumericalSettings()
-    return {f.name: getattr(settings, f.name) for f in fields(NumericalSettings)
-            if getattr(settings, f.name) != getattr(base, f.name)}
+def numerics_of(settings: NumericalSettings, max_steps: int | None = None) -> dict[str, Any]:
+    """The settings that differ from the defaults (what --numerics/--dt/--dt-policy give);
+    ``max_steps``: read as the step cap instead of ``settings.max_steps`` (the numerics of
+    ``settings.with_(max_steps=max_steps)``, without making it)."""
+    out = {}
+    for name, default in _DEFAULT_VALUES:
+        value = max_steps if name == "max_steps" and max_steps is not None else getattr(settings, name)
+        if value != default:
+            out[name] = value
+    return out
 
 
 # ------------------------------------------------------------------ the estimate
@@ -412,13 +421,13 @@ def verified_run(spec, run_level: Callable[[NumericalSettings], Any], settings: 
             stop = f"level {level} stopped: {exc}"
             steps_total += exc.result.steps
             levels.append({"level": level, "outcome": "unstable", "settled": False, "steps": exc.result.steps,
-                           "numerics": numerics_of(s.with_(max_steps=base.max_steps))})
+                           "numerics": numerics_of(s, base.max_steps)})
             walls.append(time.perf_counter() - w)
             break
         results.append(r)
         steps_total += r.steps
         levels.append({"level": level, "outcome": r.outcome, "settled": r.extra.get("settled") is not False,
-                       "steps": r.steps, "numerics": numerics_of(s.with_(max_steps=base.max_steps))})
+                       "steps": r.steps, "numerics": numerics_of(s, base.max_steps)})
         walls.append(time.perf_counter() - w if own_wall is None else own_wall)
         if level >= 1:
             a = assess(results, v_ref, tol)
@@ -452,7 +461,7 @@ def _record(results, levels, walls, steps_total, a, stop, tol, base, t0) -> dict
     rec.update(tol={"velocity": tol.velocity, "restitution": tol.restitution, "theta_R": tol.theta_R,
                     "theta_R_floor_deg": tol.theta_R_floor_deg},
                levels=levels, reported_level=len(results) - 1,
-               numerics=numerics_of(refined(base, len(results) - 1).with_(max_steps=base.max_steps)),
+               numerics=dict(levels[len(results) - 1]["numerics"]),  # (the reported level's, as numerics_of gives it)
                cost={"runs": len(levels), "steps": steps_total, "wall_s": time.perf_counter() - t0,
                      "level_wall_s": walls},
                note="the finest level is reported; the error is that of the numerics against the converged rig "

@@ -18,6 +18,12 @@ from stokes_cradle.scenes.params import ParameterError
 from stokes_cradle.scenes.records import frozen_record
 
 
+#: the settings that must be finite numbers > 0 (NumericalSettings.__post_init__)
+_POSITIVE_FIELDS = ("dt_free", "gap_fraction", "rebound_window", "landing_overshoot", "film_steps", "rotation_step",
+                    "contact_steps", "hard_overlap", "dt_min", "energy_factor", "arrest_fraction",
+                    "rebound_tolerance", "event_tolerance")
+
+
 @frozen_record
 class NumericalSettings:
     """Numerical settings of a run (SI; all picklable plain values).
@@ -86,10 +92,10 @@ class NumericalSettings:
             raise ParameterError(f"parameter policy={self.policy!r} is not allowed: expected one of adaptive, fixed")
         if self.dt is not None and not (isinstance(self.dt, (int, float)) and math.isfinite(self.dt) and self.dt > 0.0):
             raise ParameterError(f"parameter dt={self.dt!r} is not allowed: expected a finite number > 0 (unit: s)")
-        for name in ("dt_free", "gap_fraction", "rebound_window", "landing_overshoot", "film_steps", "rotation_step",
-                     "contact_steps", "hard_overlap", "dt_min", "energy_factor", "arrest_fraction", "rebound_tolerance",
-                     "event_tolerance"):
+        for name in _POSITIVE_FIELDS:
             value = getattr(self, name)
+            if type(value) is float and 0.0 < value < math.inf:
+                continue  # (the common case: for a float exactly the test below)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
                 raise ParameterError(f"parameter {name}={value!r} is not allowed: expected a finite number > 0")
         for name in ("t_max", "t_window"):

@@ -84,8 +84,18 @@ def label_of(column: str, scene: str | None = None) -> str:
     return f"{name} ({unit})" if unit else name
 
 
+#: exact types taken as they are (the fast path of _flatten: the typing.Mapping test costs ~1 us a value)
+_PLAIN_TYPES = frozenset((type(None), bool, int, float, str))
+
+
 def _flatten(prefix: str, value: Any, out: dict[str, Any]) -> None:
-    if value is None or isinstance(value, (bool, int, float, str)):  # (first: most values; the Mapping test is slow)
+    t = type(value)
+    if t in _PLAIN_TYPES:
+        out[prefix] = value
+    elif t is dict:  # (the record's dicts; any other Mapping takes the general test below)
+        for k, v in value.items():
+            _flatten(f"{prefix}.{k}", v, out)
+    elif value is None or isinstance(value, (bool, int, float, str)):
         out[prefix] = value
     elif isinstance(value, Mapping):
         for k, v in value.items():
