@@ -32,6 +32,7 @@ import contextlib
 import contextvars
 import ctypes as C
 import enum
+import pickle
 
 from stokes_cradle.runners.engines.stepper import BodyState
 
@@ -88,7 +89,18 @@ def for_run(rig_run) -> "Branch | None":
 _SCALARS = frozenset((type(None), bool, int, float, str))
 
 
+#: the kinds of value that can be plain (anything else is an object, held by identity)
+_PLAIN_KINDS = (bool, int, float, str, enum.Enum, tuple, list, dict, BodyState)
+#: type -> whether its instances can be plain (a type's bases do not change; at most
+#: _KINDS_SIZE types remembered): most attributes of a run are objects, and the isinstance
+#: chain below costs ~0.6 us each
+_CAN_BE_PLAIN: dict = {}
+_KINDS_SIZE = 512
+
+
 def _plain(v) -> bool:
+    """``v`` is a plain value: None, a number, a string, an enum member, or a tuple, list,
+    dict (string, integer or tuple keys) or :class:`BodyState` of plain values."""
     t = type(v)
     if t in _SCALARS:
         return True
@@ -97,6 +109,13 @@ def _plain(v) -> bool:
             if type(x) not in _SCALARS and not _plain(x):
                 return False
         return True
+    can = _CAN_BE_PLAIN.get(t)
+    if can is None:
+        if len(_CAN_BE_PLAIN) >= _KINDS_SIZE:
+            _CAN_BE_PLAIN.clear()
+        can = _CAN_BE_PLAIN[t] = issubclass(t, _PLAIN_KINDS)
+    if not can:
+        return False
     if v is None or isinstance(v, (bool, int, float, str, enum.Enum)):
         return True
     if isinstance(v, (tuple, list)):
@@ -231,10 +250,32 @@ def _mj_state(stepper):
     return out
 
 
+#: how a snapshot holds an attribute: a scalar by value, another plain value by its type and
+#: pickle (:func:`_pickled`), any other object by identity
+_SCALAR, _PICKLED, _OBJECT = 0, 1, 2
+
+
+def _pickled(v) -> bytes:
+    """The pickle of a plain value: equal pickles (with equal types) are the same value
+    exactly - every float by its bits, so -0.0 and 0.0 differ, dicts in order - several
+    times cheaper than its ``repr`` (a pickle also writes shared parts once: a value whose
+    parts are shared differently counts as different, the safe side)."""
+    return pickle.dumps(v, pickle.HIGHEST_PROTOCOL)
+
+
+def _matches(v, held) -> bool:
+    """``v`` is the value a snapshot holds as ``held`` (an attribute entry, not an object's)."""
+    kind, x = held
+    if kind == _SCALAR:
+        return _same(v, x)
+    t, b = x
+    return type(v) is t and _plain(v) and _pickled(v) == b
+
+
 class _Snapshot:
-    """One run's state: per container its attributes (plain values canonical, with the
-    value; other objects, and the containers themselves, by identity), the compiled
-    loop's struct bytes, MuJoCo's state and the model's timestep."""
+    """One run's state: per container its attributes (:data:`_SCALAR` / :data:`_PICKLED` /
+    :data:`_OBJECT` entries; the containers themselves by identity), the compiled loop's
+    struct bytes, MuJoCo's state and the model's timestep."""
 
     def __init__(self, rig_run, conts):
         inside = {id(c) for c in conts}
@@ -242,11 +283,12 @@ class _Snapshot:
         for obj in conts:
             snap = {}
             for k, v in _attrs(obj).items():
-                if type(v) in _SCALARS:  # (no container is a scalar; _copy(v) is v)
-                    snap[k] = (True, v)
-                    continue
-                plain = id(v) not in inside and _plain(v)
-                snap[k] = (True, _copy(v)) if plain else (False, id(v))
+                if type(v) in _SCALARS:
+                    snap[k] = (_SCALAR, v)
+                elif id(v) not in inside and _plain(v):
+                    snap[k] = (_PICKLED, (type(v), _pickled(v)))
+                else:
+                    snap[k] = (_OBJECT, id(v))
             self.attrs.append(snap)
         run = rig_run.compiled.run
         self.struct = C.string_at(C.addressof(run), C.sizeof(run))
@@ -255,24 +297,24 @@ class _Snapshot:
 
 
 class _Kept:
-    """A kept swing: what changed over it, from what (at the start) to what (at its end)."""
+    """A kept swing: what changed over it, from what (at the start, as a snapshot holds it)
+    to what (at its end, a value)."""
 
     def __init__(self, before: _Snapshot, after: _Snapshot, rig_run):
         self.attrs = []
         self.usable = True
         for b, a in zip(before.attrs, after.attrs):
             changed = {}
-            for k, (plain, v1) in a.items():
+            for k, held in a.items():
                 old = b.get(k)
-                if old is not None and old[0] == plain:
-                    v0 = old[1]
-                    if v0 is v1 or (type(v0) is type(v1) and (repr(v0) == repr(v1) if plain else v0 == v1)):
-                        continue  # unchanged (_same for plain values, identity otherwise)
-                if not plain or old is None or not old[0]:
+                kind, x1 = held
+                if old is not None and old[0] == kind and (_same(old[1], x1) if kind == _SCALAR else old[1] == x1):
+                    continue  # unchanged (a plain value's type and pickle, an object's identity)
+                if kind == _OBJECT or old is None or old[0] == _OBJECT:
                     self.usable = False  # an object replaced, or a new attribute: not looked into
                     continue
-                v0 = old[1]
-                changed[k] = (v0, v1, _copier(v1), type(v0), repr(v0))  # (v0's type and repr: for _fits)
+                v1 = x1 if kind == _SCALAR else pickle.loads(x1[1])
+                changed[k] = (old, v1, _copier(v1))
             self.attrs.append(changed)
         import numpy as np
 
@@ -329,9 +371,8 @@ def _fits(kept: _Kept, rig_run, conts):
     missing = object()
     for obj, changed in zip(conts, kept.attrs):
         get = obj.get if isinstance(obj, dict) else (lambda k, d, o=obj: getattr(o, k, d))
-        for k, (v0, _v1, _m, t0, r0) in changed.items():
-            v = get(k, missing)  # _same(v, v0), v0's repr made once
-            if not (v is v0 or (type(v) is t0 and repr(v) == r0)):
+        for k, (held, _v1, _m) in changed.items():
+            if not _matches(get(k, missing), held):
                 return None
     if not (_struct_bytes(rig_run.compiled.run)[kept.struct_at] == kept.struct_before).all():
         return None
@@ -355,7 +396,7 @@ def _apply(kept: _Kept, rig_run, conts, mj) -> None:
     import mujoco
 
     for obj, changed in zip(conts, kept.attrs):
-        for k, (_v0, v1, copier, _t0, _r0) in changed.items():
+        for k, (_held, v1, copier) in changed.items():
             value = v1 if copier is None else copier(v1)  # lists are changed in place later: each branch its own
             if isinstance(obj, dict):
                 obj[k] = value
