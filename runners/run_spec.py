@@ -102,7 +102,9 @@ def _rig_run(spec, engine: str, settings, log, verify: bool, tolerance, spend, k
         result = run_rig(spec, engine, settings=settings, log=log, kernel=kernel)
         result.accuracy = acc.native_accuracy() if engine.endswith("-native") else acc.unverified_accuracy()
         return result
-    rig = []  # the rig geometry, built once for every level of the verified run (it depends on the spec only)
+    # the rig geometry and its pair models, built once for every level of the verified run
+    # (they depend on the spec only, not on the numerical settings)
+    rig, models = [], []
     level_logs = []  # with a log file, each level of the error check is logged as it runs
     file_log = log if log is not None and getattr(log, "path", None) is not None and \
         hasattr(log, "for_level") else None
@@ -112,21 +114,24 @@ def _rig_run(spec, engine: str, settings, log, verify: bool, tolerance, spend, k
     def level(s, log=None):
         with building:
             if not rig:
+                from stokes_cradle.runners.rig.pair_model import pair_models
                 from stokes_cradle.runners.rig.run_loop import check_rig_spec
                 from stokes_cradle.scenes.rig_builder import rig_from_spec
 
                 check_rig_spec(spec)  # what run_rig refuses before building anything, refused first here too
-                rig.append(rig_from_spec(spec))
+                built = rig_from_spec(spec)
+                models.append(pair_models(spec, built, float(spec.v_imp)))  # (as run_rig builds them)
+                rig.append(built)
         if log is None and file_log is not None:
             # an interrupted check leaves this level's log, readable, saying where it stopped
             log = file_log.for_level(len(level_logs), level_logs[-1].path if level_logs else None)
             level_logs.append(log)
             try:
-                return run_rig(spec, engine, settings=s, log=log, kernel=kernel, rig=rig[0])
+                return run_rig(spec, engine, settings=s, log=log, kernel=kernel, rig=rig[0], models=models[0])
             except BaseException:  # also before the loop's own guard (building the world)
                 log.close()
                 raise
-        return run_rig(spec, engine, settings=s, log=log, kernel=kernel, rig=rig[0])
+        return run_rig(spec, engine, settings=s, log=log, kernel=kernel, rig=rig[0], models=models[0])
 
     try:
         result = acc.verified_run(spec, level, settings, tolerance, spend,

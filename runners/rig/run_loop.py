@@ -78,7 +78,8 @@ def check_rig_spec(spec: SceneSpec) -> None:
 
 
 def run(spec: SceneSpec, engine: str, settings: NumericalSettings | None = None,
-        log: RunLog | None = None, rig: Rig | None = None, kernel: str | None = None) -> RunResult:
+        log: RunLog | None = None, rig: Rig | None = None, kernel: str | None = None,
+        models: tuple | None = None) -> RunResult:
     """Run scene ``spec`` on the rig engine ``engine`` ('mujoco', 'mujoco-native',
     'pybullet', 'pybullet-native') with numerical ``settings`` (default
     :class:`NumericalSettings`) and an optional
@@ -88,14 +89,17 @@ def run(spec: SceneSpec, engine: str, settings: NumericalSettings | None = None,
     it.  ``rig`` overrides the rig built from the spec (tests: two-ball Newton's cradle, a
     rotated doublet).  ``kernel`` 'python' | 'compiled' | None (compiled where built): who
     takes the quiet steps (:func:`stokes_cradle.runners.engines.native.driver.compiled_loop`;
-    the same steps either way).  The public face is :func:`stokes_cradle.run`.
+    the same steps either way).  ``models``: the pair models of (``spec``, ``rig``) at the
+    spec's ``v_imp`` (:func:`pair_models`) when the caller has them (a verified run's levels
+    share one rig and so their models: they depend on no numerical setting); built here
+    by default.  The public face is :func:`stokes_cradle.run`.
 
     The run is a :class:`RigRun`: built (the rig, pair models, engine, policies), stepped
     iteration by iteration (:meth:`RigRun.step`) until the outcome settles or the time
     limit, then finished (:meth:`RigRun.finish`).  An unstable run raises
     :class:`RunUnstable` (its log ended, its engine closed); any other exception (Ctrl-C,
     SIGTERM, a bug) closes the engine and the log, kept as incomplete, and goes on up."""
-    rig_run = RigRun(spec, engine, settings, log, rig, kernel)
+    rig_run = RigRun(spec, engine, settings, log, rig, kernel, models)
     try:
         while rig_run.step():
             pass
@@ -120,7 +124,8 @@ class RigRun:
     it would cross an event (:meth:`_engine_step`)."""
 
     def __init__(self, spec: SceneSpec, engine: str, settings: NumericalSettings | None = None,
-                 log: RunLog | None = None, rig: Rig | None = None, kernel: str | None = None):
+                 log: RunLog | None = None, rig: Rig | None = None, kernel: str | None = None,
+                 models: tuple | None = None):
         self.wall0 = time.perf_counter()
         check_rig_spec(spec)
         settings = DEFAULT_SETTINGS if settings is None else settings
@@ -136,7 +141,7 @@ class RigRun:
         v_ref = float(spec.v_imp)
         arrest = spec.get("arrest_fraction")
         arrest = settings.arrest_fraction if arrest is None else float(arrest)
-        self.models = models = pair_models(spec, rig, v_ref)
+        self.models = models = pair_models(spec, rig, v_ref) if models is None else models
         # ranges of the numerics, a fixed step the strings carry, the step budget (issue 10);
         # then the adaptive free-flight step capped by the strings' stretch mode
         check_step_budget(spec, rig, models, settings, v_ref, injected=not info.native)
