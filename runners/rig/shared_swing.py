@@ -32,6 +32,8 @@ import contextlib
 import contextvars
 import ctypes as C
 import enum
+import io
+import math
 import pickle
 
 from stokes_cradle.runners.engines.stepper import BodyState
@@ -67,9 +69,21 @@ def swing_key(spec, engine: str, settings) -> tuple:
     """What two runs must share to share their swing (module docstring).  The step limit
     is not part of it (a verified run's later levels get what its budget has left): a
     branch only needs more steps left than the swing took (:func:`_fits`)."""
-    values = tuple(sorted((k, repr(v)) for k, v in spec.values.items() if k not in SWING_FREE))
-    numerics = tuple(sorted((k, repr(v)) for k, v in vars(settings).items() if k != "max_steps"))
+    values = _exact_bytes([kv for kv in sorted(spec.values.items()) if kv[0] not in SWING_FREE])
+    numerics = _exact_bytes([kv for kv in sorted(vars(settings).items()) if kv[0] != "max_steps"])
     return (spec.scene, spec.preset, engine, numerics, values)
+
+
+def _exact_bytes(pairs: list) -> bytes:
+    """The (name, value) pairs as bytes that are equal exactly when the values are: a pickle
+    without its memo (so shared parts are written out each time and only the values count),
+    every float by its bits, every value with its type; ~10x cheaper than a repr per value
+    (a float's shortest repr is the expensive part)."""
+    out = io.BytesIO()
+    writer = pickle.Pickler(out, pickle.HIGHEST_PROTOCOL)
+    writer.fast = True  # (no memo: the pairs hold no cycle)
+    writer.dump(pairs)
+    return out.getvalue()
 
 
 def for_run(rig_run) -> "Branch | None":
@@ -127,11 +141,25 @@ def _plain(v) -> bool:
     return False
 
 
+#: exact types whose ``==`` is exact identity of value
+_EXACT_EQ = frozenset((type(None), bool, int, str))
+
+
 def _same(a, b) -> bool:
-    """``a`` is ``b`` exactly, for plain values: the same type and the same ``repr`` (a float's
-    repr is its exact value, so -0.0 and 0.0 differ; dicts must also agree in order, else
-    they count as different: the safe side)."""
-    return a is b or (type(a) is type(b) and repr(a) == repr(b))
+    """``a`` is ``b`` exactly, for plain values: the same type and the same value - a float
+    by ``==`` and its sign (so -0.0 and 0.0 differ; a NaN is never the same: the safe side),
+    an int, bool, string or None by ``==``, anything else by its ``repr`` (dicts must also
+    agree in order, else they count as different: the safe side)."""
+    if a is b:
+        return True
+    t = type(a)
+    if t is not type(b):
+        return False
+    if t is float:
+        return a == b and (a != 0.0 or math.copysign(1.0, a) == math.copysign(1.0, b))
+    if t in _EXACT_EQ:
+        return a == b
+    return repr(a) == repr(b)
 
 
 def _mutable(v) -> bool:
@@ -210,7 +238,9 @@ _LEAVES: dict = {}
 def _changed_bytes(struct, before: bytes, after: bytes):
     """The offsets (ascending, an index array) of every byte of every scalar of ``struct``
     that differs between ``before`` and ``after`` (a scalar changed in one byte is taken
-    whole; its leaves found once per struct type: ~6 ms for the compiled loop's ``Run``)."""
+    whole; its leaves found once per struct type: ~6 ms for the compiled loop's ``Run``).
+    The differing bytes are found word by word, then byte by byte inside the differing
+    words only (the ``Run`` is 33 kB, of which a swing changes a few hundred bytes)."""
     import numpy as np
 
     t = type(struct)
@@ -219,13 +249,23 @@ def _changed_bytes(struct, before: bytes, after: bytes):
         owner = np.zeros(C.sizeof(t), dtype=np.intp)  # 1 + the leaf each byte belongs to (0: padding)
         for k, (o, n) in enumerate(leaves):
             owner[o:o + n] = k + 1
-        _LEAVES[t] = (leaves, owner)
-    leaves, owner = _LEAVES[t]
-    diff = np.frombuffer(before, dtype=np.uint8) != np.frombuffer(after, dtype=np.uint8)
-    changed = np.zeros(len(leaves) + 1, dtype=bool)  # by leaf
-    changed[owner[diff]] = True
-    changed[0] = False
-    return changed[owner].nonzero()[0].astype(np.intp)
+        starts = np.array([0] + [o for o, _n in leaves], dtype=np.intp)  # by 1 + leaf, as owner
+        sizes = np.array([0] + [n for _o, n in leaves], dtype=np.intp)
+        _LEAVES[t] = (owner, starts, sizes)
+    owner, starts, sizes = _LEAVES[t]
+    b, a = np.frombuffer(before, dtype=np.uint8), np.frombuffer(after, dtype=np.uint8)
+    whole = len(b) // 8 * 8
+    words = np.flatnonzero(b[:whole].view(np.uint64) != a[:whole].view(np.uint64))
+    at = np.concatenate(((words[:, None] * 8 + np.arange(8)).ravel(), np.arange(whole, len(b))))
+    ids = np.unique(owner[at[b[at] != a[at]]])  # the changed leaves (sorted; 0: padding)
+    ids = ids[ids > 0]
+    if not len(ids):
+        return np.zeros(0, dtype=np.intp)
+    # every byte of those leaves: the ranges starts[k] .. starts[k] + sizes[k], joined
+    first, n = starts[ids], sizes[ids]
+    ends = np.cumsum(n)
+    out = np.arange(ends[-1], dtype=np.intp) + np.repeat(first - (ends - n), n)
+    return np.sort(out)
 
 
 # ---------------------------------------------------------------- a run's state
