@@ -78,6 +78,60 @@ def test_a_kept_swing_that_does_not_fit_is_not_taken():
     assert (result.steps, result.velocities, result.outcome) == (alone.steps, alone.velocities, alone.outcome)
 
 
+def test_the_swing_rules_tell_exact_values_apart():
+    """What the shared swing counts as "the same value" is the exact value: -0.0 is not 0.0,
+    1 is not 1.0 nor True, a NaN is never the same (the safe side: the run steps its own
+    swing), a pickled plain value matches only a value of its type with its exact bits, and
+    two swing keys differ for specs one ulp apart and agree across the step cap."""
+    import math
+
+    from stokes_cradle.runners.engines.stepper import BodyState
+    from stokes_cradle.runners.rig import shared_swing as ss
+    from stokes_cradle.runners.rig.settings import NumericalSettings
+    from stokes_cradle.scenes.catalog import resolve
+
+    assert ss._same(0.1 + 0.2, 0.30000000000000004) and ss._same("wet", "wet") and ss._same(None, None)
+    assert not ss._same(-0.0, 0.0) and not ss._same(1, 1.0) and not ss._same(1, True)
+    assert not ss._same(float("nan"), float("nan"))  # (two NaN objects; one object is itself)
+    state = BodyState(0.5, [(0.0, 1.0, 2.0)], [(-0.0, 0.0, 0.0)], [(0.0, 0.0, 0.0)])
+    held = (ss._PICKLED, (BodyState, ss._pickled(state)))
+    assert ss._matches(BodyState(0.5, [(0.0, 1.0, 2.0)], [(-0.0, 0.0, 0.0)], [(0.0, 0.0, 0.0)]), held)
+    assert not ss._matches(BodyState(0.5, [(0.0, 1.0, 2.0)], [(0.0, 0.0, 0.0)], [(0.0, 0.0, 0.0)]), held)
+    assert not ss._matches(BodyState(0.5, [[0.0, 1.0, 2.0]], [(-0.0, 0.0, 0.0)], [(0.0, 0.0, 0.0)]), held)
+
+    def key(v, **numerics):
+        return ss.swing_key(resolve("stokes-cradle", "hmu_cs_tk", {"v_imp": v, "mu": 7.0}), "mujoco",
+                            NumericalSettings(**numerics))
+
+    assert key(1.0) == key(1.0, max_steps=5) != key(math.nextafter(1.0, 2.0))
+    assert key(1.0) != key(1.0, gap_fraction=math.nextafter(0.1, 1.0))
+
+
+def test_the_changed_struct_bytes_are_those_of_every_changed_scalar():
+    """The compiled loop's Run struct compared word by word finds every byte of every scalar
+    with a changed byte, as a byte-by-byte reference over the struct's leaves does
+    (padding never counts)."""
+    import ctypes
+
+    import numpy as np
+
+    from stokes_cradle.runners.engines.native import layout
+    from stokes_cradle.runners.rig import shared_swing as ss
+
+    run = layout.Run()
+    size = ctypes.sizeof(run)
+    leaves = ss._leaves(run, 0, size)
+    rng = np.random.default_rng(7)
+    for trial in range(40):
+        before = bytearray(rng.integers(0, 256, size, dtype=np.uint8).tobytes()) if trial % 2 else bytearray(size)
+        after = bytearray(before)
+        for i in rng.integers(0, size, int(rng.integers(0, 50))):
+            after[i] ^= 1 << int(rng.integers(0, 8))
+        want = [b for o, n in leaves if before[o:o + n] != after[o:o + n] for b in range(o, o + n)]
+        got = ss._changed_bytes(run, bytes(before), bytes(after))
+        assert got.dtype == np.intp and got.tolist() == want
+
+
 def test_executor_option_errors_are_one_line():
     with pytest.raises(sc.UsageError, match="option --executor=bogus is not allowed: one of inline, pool, threads"):
         sc.sweep("stokes-cradle", AXES, workers=1, executor="bogus", **KW)

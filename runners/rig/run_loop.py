@@ -124,8 +124,7 @@ class RigRun:
     it would cross an event (:meth:`_engine_step`)."""
 
     def __init__(self, spec: SceneSpec, engine: str, settings: NumericalSettings | None = None,
-                 log: RunLog | None = None, rig: Rig | None = None, kernel: str | None = None,
-                 models: tuple | None = None):
+                 log: RunLog | None = None, rig: Rig | None = None, kernel: str | None = None, models=None):
         self.wall0 = time.perf_counter()
         check_rig_spec(spec)
         settings = DEFAULT_SETTINGS if settings is None else settings
