@@ -30,7 +30,7 @@ from stokes_cradle.runners.run_inputs import (  # noqa: F401 - part of the API
 # ENGINES: the engine names ``run`` accepts (the theory, the rigs with our pair physics injected,
 # the native-contact baselines); KERNELS: who takes a rig run's steps (python | compiled)
 from stokes_cradle.runners.engines.names import ENGINES, KERNELS  # noqa: F401 - part of this face
-from stokes_cradle.runners.errors import ParameterError, UsageError
+from stokes_cradle.runners.errors import ParameterError, SweepIncomplete, UsageError
 from stokes_cradle.runners.run_spec import execute, ignored_inputs, verification_notes
 from stokes_cradle.scenes.params import shown
 
@@ -317,7 +317,12 @@ def sweep(scene: str, vary, engine="theory", preset: str | None = None, *, out=N
     'compiled' for the rig engines with our physics (as :func:`run`; the same rows either
     way); ``dt_policy``, ``dt``,
     ``numerics`` as :func:`run`.  The theory's points go through its vectorised paths.
-    ``df.attrs['report']`` holds the summary lines.  ``scene`` may be a scene file (str or
+    ``df.attrs['report']`` holds the summary lines.  A worker process that dies (killed,
+    out of memory) raises :class:`~stokes_cradle.runners.errors.SweepIncomplete` at the end:
+    the rows that finished are its ``.frame`` (and in ``out`` with its journal: the same call
+    again computes only the lost rows); workers that die before any of them started (a
+    script without ``if __name__ == "__main__":``) raise its subclass
+    :class:`~stokes_cradle.runners.errors.WorkersCannotStart` at once (docs/sweeps.md).  ``scene`` may be a scene file (str or
     Path, docs/scene-files.md): its preset, parameters and ``[numerics]`` are the sweep's
     base, which ``values`` and the axes override."""
     from pathlib import Path
@@ -331,6 +336,8 @@ def sweep(scene: str, vary, engine="theory", preset: str | None = None, *, out=N
                            log_dir=Path(log_dir) if log_dir is not None else None, share_swing=share_swing,
                            executor=executor)
     df.attrs["report"] = report.lines()
+    if report.rows_lost:
+        raise SweepIncomplete(report.lost_message(), report=report, frame=df)
     return df
 
 

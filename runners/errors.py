@@ -9,6 +9,11 @@ UsageError         an unknown scene, preset, engine or option (a ParameterError;
 CliError           a user error found by the command line's parser itself (exit 2)
 EngineUnstable     the engine's integration blew up (NaN/Inf, huge values, a reset)
 RunUnstable        a rig run went unstable: where, why, a cure, the partial result (exit 3)
+SweepIncomplete    a sweep lost rows with a worker process that died: how many, where the
+                   finished rows are kept, what to do (``sc.sweep``; the CLI exits 1)
+WorkersCannotStart a sweep's pool lost its worker processes before any of them started
+                   (a SweepIncomplete; the usual cause: a script without the ``__main__``
+                   guard; exit 1)
 Interrupted        SIGINT or SIGTERM arrived (a :class:`KeyboardInterrupt`; exit 128 + n)
 =================  =====================================================================
 
@@ -22,7 +27,8 @@ import signal
 
 from stokes_cradle.forces.errors import ParameterError, UsageError
 
-__all__ = ["CliError", "EngineUnstable", "Interrupted", "ParameterError", "RunUnstable", "UsageError"]
+__all__ = ["CliError", "EngineUnstable", "Interrupted", "ParameterError", "RunUnstable", "SweepIncomplete", "UsageError",
+           "WorkersCannotStart"]
 
 
 class CliError(UsageError):
@@ -53,6 +59,28 @@ class RunUnstable(RuntimeError):
         else:  # never advise the policy in use
             cure = "try finer adaptive steps (e.g. --numerics gap_fraction=0.02, a smaller --dt for free flight)"
         super().__init__(f"{why} ({loc}); {cure}")
+
+
+class SweepIncomplete(RuntimeError):
+    """A sweep that did not compute every row: a worker process died (killed, out of
+    memory) with points in flight.  The message is one line: how many rows were lost,
+    where the finished ones are, what to do.  Attributes: ``report``, the sweep's
+    :class:`~stokes_cradle.runners.sweep.run.SweepReport`; ``frame``, the rows that did
+    finish (a DataFrame from ``sc.sweep``, a list of dicts on the command line's path).
+    With an output file every finished row is also kept in it and its journal, and the
+    same sweep again computes only the missing rows."""
+
+    def __init__(self, message: str, report=None, frame=None):
+        self.report = report
+        self.frame = frame
+        super().__init__(message)
+
+
+class WorkersCannotStart(SweepIncomplete):
+    """A sweep's process pool lost its worker processes before any of them had started
+    (imported the engines), so retrying cannot help.  The usual cause: a script that runs a
+    pool sweep at its top level, without ``if __name__ == "__main__":``; every worker
+    re-runs the script while it starts and stops there."""
 
 
 class Interrupted(KeyboardInterrupt):

@@ -73,6 +73,8 @@ _LAZY = {
     "UsageError": "stokes_cradle.runners.errors",
     "RunUnstable": "stokes_cradle.runners.errors",
     "EngineUnstable": "stokes_cradle.runners.errors",
+    "SweepIncomplete": "stokes_cradle.runners.errors",
+    "WorkersCannotStart": "stokes_cradle.runners.errors",
 }
 
 
@@ -92,6 +94,6 @@ def __dir__():
 __all__ = [
     "ENGINES", "EngineUnstable", "ParameterError", "RunResult", "RunUnstable", "UsageError", "__version__", "compare",
     "critical_centrifugal", "critical_stokes", "numerical_settings", "numerics", "params", "plot", "plot_file", "plugin_mjcf", "presets",
-    "read_sweep", "regime_speeds", "resolve", "run", "scene_catalog", "scene_file", "stokes_cradle_regime", "sweep", "validate",
-    "wet_pair_restitution",
+    "read_sweep", "regime_speeds", "resolve", "run", "scene_catalog", "scene_file", "stokes_cradle_regime", "sweep",
+    "SweepIncomplete", "validate", "wet_pair_restitution", "WorkersCannotStart",
 ]

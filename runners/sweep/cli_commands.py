@@ -17,6 +17,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from stokes_cradle.runners.errors import WorkersCannotStart
 from stokes_cradle.scenes.params import UsageError
 
 
@@ -83,6 +84,11 @@ def cmd_sweep(args) -> int:
         print(f"cradle: sweep interrupted; every finished row is kept in {journal_path(out)}: "
               "run the same command again to compute the rest", file=sys.stderr)
         raise
+    except WorkersCannotStart as exc:  # one line, exit 1; the rows that finished are in the journal
+        print(f"cradle: error: {exc}", file=sys.stderr)
+        rows, report = exc.frame, exc.report
+        if not args.json:
+            return 1
     counts = outcome_counts(rows)
     code = 1 if report.rows_lost else 0
     if args.json:

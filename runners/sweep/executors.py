@@ -2,7 +2,9 @@
 
 Every executor takes the same tasks (:mod:`stokes_cradle.runners.sweep.tasks`) and yields
 ``(task, rows)`` as tasks finish, in any order; a task whose worker died yields
-``(task, exc)`` (its points are not journaled, so a rerun retries them).
+``(task, exc)`` (its points are not journaled, so a rerun retries them); a pool whose
+workers all died before any of them started raises :class:`WorkersCannotStart` instead
+(:func:`start_worker`, :func:`stop_a_starting_worker`: a script without the ``__main__`` guard).
 
 - :class:`InlineExecutor`: one after another in this process (one worker, or one task);
 - :class:`PoolExecutor`: ``--workers N`` long-lived worker processes
@@ -22,9 +24,11 @@ from __future__ import annotations
 import logging
 import multiprocessing
 import os
+import sys
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Iterable, Iterator
 
+from stokes_cradle.runners.errors import WorkersCannotStart
 from stokes_cradle.runners.sweep.tasks import preload_modules, run_task, warm_up
 from stokes_cradle.scenes.params import UsageError
 
@@ -81,8 +85,54 @@ class ThreadExecutor:
         self._pool.shutdown(wait=True, cancel_futures=True)
 
 
+#: what a sweep says when its pool's workers died before any of them started
+WORKERS_CANNOT_START = (
+    "sweep: the pool's worker processes died before any of them started (the usual cause: a script that runs "
+    "the sweep outside `if __name__ == \"__main__\":`, which each worker re-runs as it starts; docs/sweeps.md); "
+    "add the guard, or run on threads or inline (executor='threads' or 'inline'; --executor threads|inline)")
+
+
+def starting_a_worker() -> bool:
+    """Whether this process is a multiprocessing child still running its parent's main
+    script to start (the script runs as ``__mp_main__`` and becomes ``__main__`` only once
+    it has finished): a pool asked for now can never start, since Python refuses to start a
+    process from a process that has not finished starting."""
+    script = sys.modules.get("__mp_main__")
+    return script is not None and script is not sys.modules.get("__main__")
+
+
+#: why a worker re-running its parent's script stops there (:func:`stop_a_starting_worker`)
+WORKER_RERUNS_A_SWEEP = (
+    "stokes_cradle: this worker process is starting by re-running its parent's script, which runs a sweep at its "
+    "top level: put the script's code under `if __name__ == \"__main__\":` (docs/sweeps.md); this worker stops here")
+
+
+def stop_a_starting_worker() -> None:
+    """Stop a sweep asked for by a worker that is re-running its parent's script as it
+    starts (:func:`starting_a_worker`: the script lacks ``if __name__ == "__main__":``):
+    its own pool could never start (Python refuses, with a traceback per worker), and a
+    sweep on threads or inline would run the parent's sweep again in every worker, on the
+    same output file.  ``SystemExit`` ends the worker quietly (a fork-server worker prints
+    nothing; a spawned one prints :data:`WORKER_RERUNS_A_SWEEP`); the parent's pool sees
+    its workers die before they started and says why (:data:`WORKERS_CANNOT_START`)."""
+    if starting_a_worker():
+        raise SystemExit(WORKER_RERUNS_A_SWEEP)
+
+
+def start_worker(started, engines: tuple) -> None:
+    """A pool worker's initialiser: the engines imported (:func:`tasks.warm_up`), then
+    ``started`` (a shared flag) set, so the sweep can tell workers that never started
+    (:data:`WORKERS_CANNOT_START`: stop) from a started one that died (its points lost,
+    the others go on)."""
+    warm_up(engines)
+    started.value = 1
+
+
 class PoolExecutor:
-    """A local pool of ``workers`` long-lived processes."""
+    """A local pool of ``workers`` long-lived processes.  A worker that dies (killed, out
+    of memory) loses the tasks in flight (the pool breaks with them; a new one runs the
+    rest); workers that die before any of them started raise :class:`WorkersCannotStart`
+    at once, since a new pool would die the same way."""
 
     name = "pool"
 
@@ -94,7 +144,21 @@ class PoolExecutor:
     def _new_pool(self) -> ProcessPoolExecutor:
         ctx = multiprocessing.get_context("forkserver")
         ctx.set_forkserver_preload(preload_modules(self.engines))
-        return ProcessPoolExecutor(self.workers, mp_context=ctx, initializer=warm_up, initargs=(self.engines,))
+        self._started = ctx.RawValue("b", 0)
+        return ProcessPoolExecutor(self.workers, mp_context=ctx, initializer=start_worker,
+                                   initargs=(self._started, self.engines))
+
+    def _submit(self, queue: list, running: dict) -> bool:
+        """Up to 2 ``workers`` tasks in flight; False if the pool is broken."""
+        from concurrent.futures.process import BrokenProcessPool
+
+        while queue and len(running) < 2 * self.workers:
+            try:
+                running[self._pool.submit(run_task, queue[-1])] = queue[-1]
+            except BrokenProcessPool:  # it broke since the last wait
+                return False
+            queue.pop()
+        return True
 
     def run(self, tasks: list[dict]) -> Iterator[tuple[dict, object]]:
         from concurrent.futures.process import BrokenProcessPool
@@ -102,24 +166,31 @@ class PoolExecutor:
         queue = list(reversed(tasks))
         running: dict = {}
         while queue or running:
-            while queue and len(running) < 2 * self.workers:
-                task = queue.pop()
-                running[self._pool.submit(run_task, task)] = task
-            done, _ = wait(running, return_when=FIRST_COMPLETED)
-            broken = False
+            broken = not self._submit(queue, running)
+            done, _ = wait(running, return_when=FIRST_COMPLETED) if running else (set(), set())
+            died = []
             for fut in done:
                 task = running.pop(fut)
                 try:
-                    yield task, fut.result()
+                    rows = fut.result()
                 except BrokenProcessPool as exc:
-                    broken = True
-                    yield task, exc
-            if broken:  # a worker died (e.g. killed): the pool is gone, with its other tasks
-                for fut, task in list(running.items()):
-                    yield task, RuntimeError("a worker process died while running this task")
-                running.clear()
-                self._pool.shutdown(wait=False, cancel_futures=True)
-                self._pool = self._new_pool()
+                    died.append((task, exc))
+                    continue
+                yield task, rows
+            if died or broken:
+                yield from self._restart(died, running)
+
+    def _restart(self, died: list, running: dict) -> Iterator[tuple[dict, object]]:
+        """After the pool broke: stop if its workers never started; else the tasks it held
+        are lost (yielded with their error) and a new pool runs the rest."""
+        if not self._started.value:
+            raise WorkersCannotStart(WORKERS_CANNOT_START)
+        yield from died
+        for task in running.values():
+            yield task, RuntimeError("a worker process died while running this task")
+        running.clear()
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        self._pool = self._new_pool()
 
     def close(self) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)

@@ -17,6 +17,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from stokes_cradle.runners.errors import WorkersCannotStart
 from stokes_cradle.runners.sweep.grid import Grid
 from stokes_cradle.runners.sweep.journal import Journal
 from stokes_cradle.runners.sweep.table import package_version, read_table, table_format, to_frame, write_table
@@ -58,6 +59,16 @@ class SweepReport:
             self.swings_shared += shared[0]
             self.swings_stepped += shared[1]
 
+    def lost_message(self) -> str:
+        """One line for a sweep that lost rows with a worker (what ``sc.sweep`` raises):
+        how many, why, where the finished rows are, what to do."""
+        finished = self.rows_total - self.rows_lost
+        where = (f"kept in {self.out} and its journal: the same sweep again computes only the lost rows" if self.out
+                 else "in this error's .frame; give out=FILE to keep them across runs (the same sweep again then "
+                      "computes only the lost rows)")
+        return (f"sweep: {self.rows_lost} of {self.rows_total} rows lost with a worker process that died "
+                f"({self.lost_reasons[0]}); the {finished} finished rows are {where}")
+
     def lines(self) -> list[str]:
         where = f" -> {self.out}" if self.out else ""
         out = [f"sweep: {self.rows_total} rows{where}: {self.rows_before} already there, {self.rows_computed} computed "
@@ -86,6 +97,8 @@ def _existing(grid: Grid, out: Path, force: bool) -> list[dict]:
     if not out.exists() or force:
         return []
     df = read_table(out)
+    if not len(df):  # a table with no rows (every row of a sweep lost) holds nothing to keep
+        return []
     ids = set(df["sweep_id"].dropna().unique()) if "sweep_id" in df.columns else set()
     if ids != {grid.sweep_id}:
         other = ", ".join(sorted(map(str, ids))) or "none"
@@ -208,8 +221,9 @@ def run_sweep(grid: Grid, out: Path | None = None, *, workers: int | None = None
     table's order instead of a DataFrame, and a fresh CSV is written without pandas
     (:mod:`stokes_cradle.runners.sweep.csv_rows`, the same bytes; a Parquet file or a
     resumed sweep still goes through pandas)."""
-    from stokes_cradle.runners.sweep.executors import default_workers, make_executor
+    from stokes_cradle.runners.sweep.executors import default_workers, make_executor, stop_a_starting_worker
 
+    stop_a_starting_worker()  # before any file is touched: a script without the __main__ guard
     _check_executor(executor, dask)
     kind = executor
     t0 = time.perf_counter()
@@ -232,40 +246,63 @@ def run_sweep(grid: Grid, out: Path | None = None, *, workers: int | None = None
     report = SweepReport(out, grid.n_rows, rows_before=len(done))
     new: list[dict] = []
     executor = None
+    inputs = grid.names + tuple(k for k in grid.fixed if k not in grid.names)
     try:
         if tasks:
             executor = make_executor(workers=workers, dask=dask, engines=grid.engines, n_tasks=len(tasks), kind=kind,
                                      kernel=run_options.get("kernel"))
             report.executor = executor.name + (f" ({executor.workers} workers)" if hasattr(executor, "workers") else "")
-            bar = _progress(sum(len(t["points"]) for t in tasks), grid, progress)
-            try:
-                for task, rows in executor.run(tasks):
-                    if isinstance(rows, BaseException):
-                        report.rows_lost += len(task["points"])
-                        report.lost_reasons.append(f"{type(rows).__name__}: {rows}")
-                        bar.update(len(task["points"]))
-                        continue
-                    for row in rows:
-                        report.take_notes(row)
-                    if journal is not None:
-                        journal.append(rows)
-                    new.extend(rows)
-                    bar.update(len(rows))
-            finally:
-                bar.close()
+            _run_tasks(executor, tasks, grid, journal, new, report, progress)
         else:
             report.executor = "nothing to compute"
+    except WorkersCannotStart as exc:
+        raise _cannot_start(exc, report, before + new, len(new), journal, t0,
+                            to_frame(before + new, inputs, grid.engines) if frame else before + new) from None
     finally:
         if executor is not None:
             executor.close()
         if journal is not None:
             journal.close()
     rows = before + new
-    inputs = grid.names + tuple(k for k in grid.fixed if k not in grid.names)
     if not frame and not before and (out is None or table_format(out) == "csv"):
         return _rows_out(rows, inputs, grid, out, new, force, journal, report, t0)
     df, report = _frame_out(rows, inputs, grid, out, new, force, journal, report, t0)
     return (df if frame else df.to_dict("records")), report
+
+
+def _run_tasks(executor, tasks: list[dict], grid: Grid, journal, new: list, report: SweepReport, progress) -> None:
+    """Run ``tasks`` on ``executor``: every finished task's rows journaled and added to
+    ``new``, its notes taken, the bar moved; a task lost with a worker counted in the report."""
+    bar = _progress(sum(len(t["points"]) for t in tasks), grid, progress)
+    try:
+        for task, rows in executor.run(tasks):
+            if isinstance(rows, BaseException):
+                report.rows_lost += len(task["points"])
+                report.lost_reasons.append(f"{type(rows).__name__}: {rows}")
+                bar.update(len(task["points"]))
+                continue
+            for row in rows:
+                report.take_notes(row)
+            if journal is not None:
+                journal.append(rows)
+            new.extend(rows)
+            bar.update(len(rows))
+    finally:
+        bar.close()
+
+
+def _cannot_start(exc: WorkersCannotStart, report: SweepReport, rows: list, computed: int, journal, t0,
+                  frame) -> WorkersCannotStart:
+    """The pool's workers never started: the report filled in (every row not there is lost),
+    the message told where the finished rows are kept (the journal, kept: OUT is not
+    written), the rows that finished handed on as ``frame``."""
+    report.rows_computed = computed
+    report.rows_lost = report.rows_total - len(rows)
+    report.lost_reasons.append(str(exc))
+    report.wall_s = time.perf_counter() - t0
+    kept = (f"; the {len(rows)} rows finished so far are kept ({report.out} and its journal), and the same sweep "
+            "again computes only the rest") if rows and journal is not None else ""
+    return WorkersCannotStart(f"{exc}{kept}", report=report, frame=frame)
 
 
 def _frame_out(rows, inputs, grid: Grid, out: Path | None, new: list, force: bool, journal, report, t0):
