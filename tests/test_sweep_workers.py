@@ -183,3 +183,11 @@ def test_sc_sweep_raises_with_the_finished_rows_when_a_worker_is_killed(tmp_path
     df = sc.sweep("wet-pair", VARY, engine="mujoco", mu="12", executor="pool", workers=2, out=out)
     assert f"{60 - lost} already there, {lost} computed now" in df.attrs["report"][0]
     assert len(df) == 60 and not journal_path(out).exists()
+
+
+def test_a_table_with_no_rows_does_not_block_the_sweep(tmp_path):
+    # what a sweep that lost every row with its workers wrote before: the header only
+    out = tmp_path / "empty.csv"
+    out.write_text("point,engine\n")
+    df = sc.sweep("wet-pair", {"St": [1.0, 3.0]}, workers=1, out=out)
+    assert len(df) == 2 and len(read_table(out)) == 2 and "0 already there, 2 computed now" in df.attrs["report"][0]
