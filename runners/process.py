@@ -4,7 +4,8 @@ Exit statuses (docs/cli.md "Errors"; every ``--json`` object carries its ``exit_
 
 ====  ==============================================================================
 0     done
-1     ``cradle bench``: a measurement failed (its row says ERROR)
+1     ``cradle bench``: a measurement failed (its row says ERROR); ``cradle sweep``: rows
+      lost with a worker that died, or workers that could not start (docs/sweeps.md)
 2     a user's mistake: one line naming the parameter, its value, the allowed range and
       the unit (argparse's own errors are turned into the same one line)
 3     a rig run went unstable: a diagnostic (where, why, advice); its log is kept
