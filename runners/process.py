@@ -92,13 +92,27 @@ def signals_deferred():
             raise Interrupted(signum)
 
 
+def starting_as_a_worker() -> bool:
+    """Whether this process is a multiprocessing child still running its parent's main
+    script to start (a script without ``if __name__ == "__main__":``; the script runs as
+    ``__mp_main__`` and becomes ``__main__`` only once it has finished): no pool can start
+    from it (Python refuses to start a process from one that has not finished starting),
+    and its parent may end it with SIGTERM at any moment."""
+    script = sys.modules.get("__mp_main__")
+    return script is not None and script is not sys.modules.get("__main__")
+
+
 def install_signal_handlers():
     """SIGINT and SIGTERM raise :class:`Interrupted` once (module docstring).  Returns a
     function that restores the previous handlers (for in-process callers and tests).
-    Only possible in the main thread; elsewhere nothing is installed."""
+    Only possible in the main thread; elsewhere nothing is installed.  Nor in a worker
+    still starting (:func:`starting_as_a_worker`: the ``cradle`` entry point called from a
+    script without the guard): its pool ends it with SIGTERM, which must stay quiet."""
     global _ACTIVE
     handler = _Handler()
     previous = {}
+    if starting_as_a_worker():
+        return lambda: None
     try:
         for sig in (signal.SIGINT, signal.SIGTERM):
             previous[sig] = signal.signal(sig, handler)

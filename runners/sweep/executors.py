@@ -24,11 +24,11 @@ from __future__ import annotations
 import logging
 import multiprocessing
 import os
-import sys
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Iterable, Iterator
 
 from stokes_cradle.runners.errors import WorkersCannotStart
+from stokes_cradle.runners.process import starting_as_a_worker
 from stokes_cradle.runners.sweep.tasks import preload_modules, run_task, warm_up
 from stokes_cradle.scenes.params import UsageError
 
@@ -92,15 +92,6 @@ WORKERS_CANNOT_START = (
     "add the guard, or run on threads or inline (executor='threads' or 'inline'; --executor threads|inline)")
 
 
-def starting_a_worker() -> bool:
-    """Whether this process is a multiprocessing child still running its parent's main
-    script to start (the script runs as ``__mp_main__`` and becomes ``__main__`` only once
-    it has finished): a pool asked for now can never start, since Python refuses to start a
-    process from a process that has not finished starting."""
-    script = sys.modules.get("__mp_main__")
-    return script is not None and script is not sys.modules.get("__main__")
-
-
 #: why a worker re-running its parent's script stops there (:func:`stop_a_starting_worker`)
 WORKER_RERUNS_A_SWEEP = (
     "stokes_cradle: this worker process is starting by re-running its parent's script, which runs a sweep at its "
@@ -109,13 +100,13 @@ WORKER_RERUNS_A_SWEEP = (
 
 def stop_a_starting_worker() -> None:
     """Stop a sweep asked for by a worker that is re-running its parent's script as it
-    starts (:func:`starting_a_worker`: the script lacks ``if __name__ == "__main__":``):
-    its own pool could never start (Python refuses, with a traceback per worker), and a
-    sweep on threads or inline would run the parent's sweep again in every worker, on the
-    same output file.  ``SystemExit`` ends the worker quietly (a fork-server worker prints
+    starts (:func:`~stokes_cradle.runners.process.starting_as_a_worker`: the script lacks
+    the ``__main__`` guard): its own pool could never start (Python refuses, with a
+    traceback per worker), and a sweep on threads or inline would run the parent's sweep
+    again in every worker, on the same output file.  ``SystemExit`` ends the worker quietly (a fork-server worker prints
     nothing; a spawned one prints :data:`WORKER_RERUNS_A_SWEEP`); the parent's pool sees
     its workers die before they started and says why (:data:`WORKERS_CANNOT_START`)."""
-    if starting_a_worker():
+    if starting_as_a_worker():
         raise SystemExit(WORKER_RERUNS_A_SWEEP)
 
 
