@@ -2,7 +2,10 @@
 docs/mujoco-plugin.md) beside the toolkit's loops and the bare engine, side by side in one
 process on one scene at one fixed step (issue 22 item 4).
 
-Rows, all on the same exported model and the same number of steps N (the loop's own run):
+Rows, all on the same exported model and the same number of steps N (the loop's own run).
+Every model here has its idle collision and constraint stages off, as the loop's stepper
+sets its own (:func:`stokes_cradle.runners.engines.mujoco.skip_idle_constraints`: the same
+steps, ~12 % cheaper), so the floor is the model the loop steps:
 
 - ``bare mj_step, C loop``: ``mujoco.rollout`` of the model without the plugin (the floor);
 - ``bare mj_step, C loop (rollout), profiler off``: the same with MuJoCo's profiler
@@ -36,9 +39,13 @@ def _models(spec, dt):
     from stokes_cradle.scenes.mujoco_builder import mjcf_from_rig
     from stokes_cradle.scenes.rig_builder import rig_from_spec
 
+    from stokes_cradle.runners.engines.mujoco import skip_idle_constraints
+
     rig = rig_from_spec(spec)
     with_plugin = mujoco.MjModel.from_xml_string(mjcf_with_plugin(spec, dt=dt, rig=rig))
     bare = mujoco.MjModel.from_xml_string(mjcf_from_rig(rig, timestep=dt, spec=spec))
+    for m in (bare, with_plugin):  # as the loop's stepper sets its model: the same floor
+        skip_idle_constraints(m)
     return bare, with_plugin
 
 

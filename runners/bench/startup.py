@@ -115,7 +115,8 @@ def fixed_step_run() -> dict[str, float]:
 
 def c_floor_s(steps: int, repeat: int, profiler: bool = True) -> float:
     """Seconds of ``steps`` bare ``mj_step`` calls from C (``mujoco.rollout``) on the
-    exported model of the fixed-step run (no pair physics), best of ``repeat``;
+    exported model of the fixed-step run (no pair physics; its idle collision and
+    constraint stages off, as the run's stepper sets them), best of ``repeat``;
     ``profiler`` False: with MuJoCo's profiler callback off, as the compiled loop steps."""
     import mujoco
     import numpy as np
@@ -126,7 +127,10 @@ def c_floor_s(steps: int, repeat: int, profiler: bool = True) -> float:
     from stokes_cradle.scenes.rig_builder import rig_from_spec
 
     spec = sc.resolve("stokes-cradle", "hmu_cs_tk", start="contact")
+    from stokes_cradle.runners.engines.mujoco import skip_idle_constraints
+
     m = mujoco.MjModel.from_xml_string(mjcf_from_rig(rig_from_spec(spec), timestep=FIXED_DT, spec=spec))
+    skip_idle_constraints(m)  # as the run's stepper sets its model: the floor is the model the run steps
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, 0)
     kind = mujoco.mjtState.mjSTATE_FULLPHYSICS

@@ -76,6 +76,38 @@ def _on_mujoco_warning(msg: str) -> None:
 if mujoco.get_mju_user_warning() is None:
     mujoco.set_mju_user_warning(_on_mujoco_warning)
 
+def constraint_free(model) -> bool:
+    """True if ``model`` can never make a constraint row: no geom pair that may collide
+    (``contype_i & conaffinity_j`` zero both ways for every pair, no explicit ``<pair>``), no
+    equality, no limited joint or tendon, no friction loss, no flex.  Then MuJoCo's
+    constraint stage always has ``nefc = 0`` and its solver sets ``qacc = qacc_smooth``
+    (MuJoCo's computation chapter, "constraint model"), which is what the stage does when
+    disabled."""
+    contype = model.geom_contype.astype(np.int64)
+    conaffinity = model.geom_conaffinity.astype(np.int64)
+    may_collide = (contype[:, None] & conaffinity[None, :]) | (conaffinity[:, None] & contype[None, :])
+    return bool(model.npair == 0 and model.neq == 0 and getattr(model, "nflex", 0) == 0
+                and not may_collide.any() and not model.jnt_limited.any() and not model.tendon_limited.any()
+                and not model.dof_frictionloss.any() and not model.tendon_frictionloss.any())
+
+
+#: the stages :func:`skip_idle_constraints` switches off: collision detection and the constraint solver
+IDLE_CONSTRAINT_STAGES = int(mujoco.mjtDisableBit.mjDSBL_CONTACT | mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
+
+
+def skip_idle_constraints(model) -> bool:
+    """Switch off the collision and constraint stages of ``model`` (``opt.disableflags``) if it
+    is :func:`constraint_free`; returns whether it did.  The steps are the same bit for bit
+    (``tests/test_mujoco_idle_constraints.py``) and about 12 % cheaper on the scenes' rigs
+    (``cradle bench --sections i``: a bare ``mj_step`` of the Stokes's cradle 2.05 against
+    2.34 us).  The exported MJCF is left as written (a user who turns contacts on in it gets
+    them): only the model a stepper steps, and the bench's floor on the same model, are set."""
+    if not constraint_free(model):
+        return False
+    model.opt.disableflags |= IDLE_CONSTRAINT_STAGES
+    return True
+
+
 _BAD = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQACC)
 
 
@@ -111,6 +143,7 @@ class MujocoStepper:
         self._fu = tu * tu / (mu * lu)      # forces: SI -> model
         self._tqu = tu * tu / (mu * lu * lu)  # torques: SI -> model
         self.model = mujoco.MjModel.from_xml_string(self.xml)
+        self.idle_constraints_skipped = skip_idle_constraints(self.model)
         self.data = mujoco.MjData(self.model)
         self._timestep0 = float(self.model.opt.timestep)
         self._pivot_sites = tuple(mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, f"pivot_{st.name}")
