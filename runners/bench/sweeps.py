@@ -18,7 +18,9 @@ Then issue 22's sweep, ``cradle sweep stokes-cradle --preset hmu_cs_tk --engine 
 values, 80 points; ``smoke`` 2 x 3 in-process), verified and ``--no-verify``, on every
 executor: in-process with every swing stepped (``--no-share-swing``, the per-point path),
 in-process, the pool, threads, Dask; the shared swings' rows are checked equal to the
-per-point rows in the same run.  Nothing is asserted about speed (the machine is
+per-point rows in the same run.  Every row starts with the process's set-up memos
+empty (:func:`_forget_shared_set_up`), so no row is timed warm on the ones before it.
+Nothing is asserted about speed (the machine is
 shared): read the ratios.
 """
 from __future__ import annotations
@@ -52,6 +54,18 @@ def _issue_map(mode: str) -> tuple[str, dict]:
     return f"mujoco stokes-cradle outcome(v_imp, mu) {n_v}x{n_mu}", {"v_imp": f"0.3:2.5:{n_v}", "mu": f"5:30:{n_mu}"}
 
 
+def _forget_shared_set_up() -> None:
+    """Every row of the issue's sweep starts with this process's set-up memos empty (the rig
+    geometry, the sphere lines, the pooled MuJoCo steppers; docs/sweeps.md, "set-up shared
+    between points"): the rows run the same grid, and a row that inherits the memos of the
+    rows before it would be timed warm against a cold first row."""
+    from stokes_cradle.runners.engines import stepper_cache
+    from stokes_cradle.scenes.rig_builder import clear_memos
+
+    clear_memos()
+    stepper_cache.clear()
+
+
 def _issue_rows(sz, workers: int, dask_address, tmp: Path) -> list[list[str]]:
     """Issue 22's sweep on every executor, verified and not (module docstring)."""
     from stokes_cradle.runners.api import sweep
@@ -70,6 +84,7 @@ def _issue_rows(sz, workers: int, dask_address, tmp: Path) -> list[list[str]]:
         base = ref = None
         for k, (ex_label, kw) in enumerate(executors):
             path = tmp / f"issue22-{int(verify)}-{k}.parquet"
+            _forget_shared_set_up()
             try:
                 t, cpu = time.perf_counter(), time.process_time()
                 df = sweep("stokes-cradle", axes, engine="mujoco", preset="hmu_cs_tk", out=path, verify=verify,
