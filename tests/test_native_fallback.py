@@ -157,3 +157,11 @@ def test_setup_and_the_loader_hash_the_sources_alike():
     exec(compile(ast.Module(body=[fn], type_ignores=[]), "setup.py", "exec"), {"hashlib": hashlib, "os": os}, scope)
     folder = os.path.join(repo, "runners", "engines", "native")
     assert scope["source_hash"](folder) == loader.source_hash(folder) == loader.source_hash()
+
+
+def test_a_calibrated_film_on_the_compiled_loop_names_where_its_limit_comes_from():
+    """model=calibrated sets a tensile limit p_cav the user did not type: the refusal says so."""
+    with pytest.raises(sc.ParameterError, match="kernel=compiled is not allowed .*p_cav.*model=calibrated"):
+        sc.run("stokes-cradle", engine="mujoco", model="calibrated", kernel="compiled", verify=False)
+    r = sc.run("stokes-cradle", engine="mujoco", model="calibrated", verify=False)
+    assert r.extra["kernel"]["loop"] == "python" and "model=calibrated" in r.extra["kernel"]["note"]

@@ -159,7 +159,8 @@ def supported(models) -> str | None:
         if pm.kind == "dry" and pm.law not in DRY_PARAMS:
             return f"dry law {pm.law!r}"
         if getattr(pm, "tension_cap", math.inf) != math.inf:
-            return "the film's tensile limit p_cav (docs/physics.md section 4.10) is in the Python loop only"
+            return ("the film's tensile limit p_cav (docs/physics.md section 4.10; set by the parameter p_cav or by "
+                    "model=calibrated's fitted values) is in the Python loop only")
     return None
 
 
