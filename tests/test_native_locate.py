@@ -51,6 +51,11 @@ CASES = {
     # the narrowest event band allowed: two events the root finder gives up on, one of them
     # retried at its longest trial that crossed nothing ('safe': 41 trials, measured)
     "stokes-hmu_cs_tn-2.5-narrow": ("stokes-cradle", "hmu_cs_tn", {"v_imp": 2.5}, NumericalSettings(event_tolerance=1e-8)),
+    # oblique pairs that stick and turn (SRS): the approach's film contact located in C (1
+    # located step, measured), then the turning pair handed back ('unsupported': its phase
+    # runs in Python), and the answer still the Python loop's to the bit
+    "oblique-85-narrow": ("oblique-pendulum", "fig6.2", {"theta0": 85}, NumericalSettings(event_tolerance=1e-8)),
+    "oblique-70-fixed": ("oblique-pendulum", "fig6.2", {"theta0": 70}, fixed(3e-5)),
 }
 
 
