@@ -54,7 +54,7 @@ CASES = {
     # oblique pairs that stick and turn (SRS): the approach's film contact located in C (1
     # located step, measured), then the turning pair handed back ('unsupported': its phase
     # runs in Python), and the answer still the Python loop's to the bit
-    "oblique-85-narrow": ("oblique-pendulum", "fig6.2", {"theta0": 85}, NumericalSettings(event_tolerance=1e-8)),
+    "oblique-85-tight-band": ("oblique-pendulum", "fig6.2", {"theta0": 85}, NumericalSettings(event_tolerance=1e-8)),
     "oblique-70-fixed": ("oblique-pendulum", "fig6.2", {"theta0": 70}, fixed(3e-5)),
 }
 
