@@ -90,7 +90,26 @@ def test_ctrl_c_during_the_imports_is_one_line(tmp_path):
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == 130 and err.strip() == "cradle: interrupted", err
-    assert "Traceback" not in err and json.loads(out)["status"] == "interrupted"
+    assert "Traceback" not in err and json.loads(out)["status"] == "interrupted", out
+
+
+@pytest.mark.parametrize("signum,code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_an_interruption_before_main_reports_still_writes_the_json(signum, code, capsys):
+    """A signal in the instants around cli.main's installing its handlers reaches the console
+    script's own guard (runners/cli_entry.py): the same line, exit status and JSON object as
+    one cli.main reports (it once wrote the line alone, and the suite's test above saw an
+    empty stdout now and then)."""
+    from stokes_cradle.runners import cli_entry
+    from stokes_cradle.runners.errors import Interrupted
+
+    assert cli_entry.report_interrupted(["run", "wet-pair", "--json"], Interrupted(signum)) == code
+    out, err = capsys.readouterr()
+    record = json.loads(out)
+    assert err.strip() == "cradle: interrupted"
+    assert (record["command"], record["status"], record["exit_code"], record["signal"]) == \
+        ("run", "interrupted", code, signal.Signals(signum).name)
+    assert cli_entry.report_interrupted(["run", "wet-pair"], KeyboardInterrupt()) == 130
+    assert capsys.readouterr().out == ""
 
 
 def test_broken_pipe_exits_quietly(tmp_path):
