@@ -176,13 +176,30 @@ def _mutable(v) -> bool:
 
 def _copier(v):
     """How to copy the plain value ``v`` (and values shaped like it) so that the copy shares
-    nothing mutable with it: None (immutable), ``list`` (a list of immutables), or
-    :func:`_copy`."""
+    nothing mutable with it: None (immutable), ``list`` (a list of immutables),
+    :func:`_copy_lists` (a BodyState or tuple whose mutable parts are lists of immutables:
+    a run's state, the stepper's snapshot), or :func:`_copy`."""
     if not _mutable(v):
         return None
-    if type(v) is list and not any(_mutable(x) for x in v):
+    if type(v) is list and not _any_mutable(v):
         return list
+    t = type(v)
+    parts = (v.time, v.positions, v.velocities, v.angular_velocities) if t is BodyState else v if t is tuple else None
+    if parts is not None and all(not _mutable(x) or (type(x) is list and not _any_mutable(x)) for x in parts):
+        return _copy_lists
     return _copy
+
+
+def _any_mutable(items) -> bool:
+    return any(_mutable(x) for x in items)
+
+
+def _copy_lists(v):
+    """:func:`_copy` of a BodyState or tuple whose mutable parts are lists of immutables
+    (:func:`_copier` checked the shape): each such list copied, the rest shared."""
+    if type(v) is BodyState:
+        return BodyState(v.time, list(v.positions), list(v.velocities), list(v.angular_velocities))
+    return tuple(list(x) if type(x) is list else x for x in v)
 
 
 def _copy(v):
@@ -251,21 +268,23 @@ def _changed_bytes(struct, before: bytes, after: bytes):
             owner[o:o + n] = k + 1
         starts = np.array([0] + [o for o, _n in leaves], dtype=np.intp)  # by 1 + leaf, as owner
         sizes = np.array([0] + [n for _o, n in leaves], dtype=np.intp)
-        _LEAVES[t] = (owner, starts, sizes)
-    owner, starts, sizes = _LEAVES[t]
+        ordered = bool((np.diff(starts[1:]) > 0).all())  # (the leaves in ascending offsets: no sort needed)
+        _LEAVES[t] = (owner, starts, sizes, ordered)
+    owner, starts, sizes, ordered = _LEAVES[t]
     b, a = np.frombuffer(before, dtype=np.uint8), np.frombuffer(after, dtype=np.uint8)
     whole = len(b) // 8 * 8
     words = np.flatnonzero(b[:whole].view(np.uint64) != a[:whole].view(np.uint64))
     at = np.concatenate(((words[:, None] * 8 + np.arange(8)).ravel(), np.arange(whole, len(b))))
-    ids = np.unique(owner[at[b[at] != a[at]]])  # the changed leaves (sorted; 0: padding)
-    ids = ids[ids > 0]
+    changed = np.zeros(len(starts), dtype=bool)  # by 1 + leaf (0: padding)
+    changed[owner[at[b[at] != a[at]]]] = True
+    ids = np.flatnonzero(changed[1:]) + 1
     if not len(ids):
         return np.zeros(0, dtype=np.intp)
     # every byte of those leaves: the ranges starts[k] .. starts[k] + sizes[k], joined
     first, n = starts[ids], sizes[ids]
     ends = np.cumsum(n)
     out = np.arange(ends[-1], dtype=np.intp) + np.repeat(first - (ends - n), n)
-    return np.sort(out)
+    return out if ordered else np.sort(out)
 
 
 # ---------------------------------------------------------------- a run's state
@@ -290,9 +309,11 @@ def _mj_state(stepper):
     return out
 
 
-#: how a snapshot holds an attribute: a scalar by value, another plain value by its type and
-#: pickle (:func:`_pickled`), any other object by identity
-_SCALAR, _PICKLED, _OBJECT = 0, 1, 2
+#: how a snapshot holds an attribute: a scalar by value; an immutable plain value (nothing
+#: in it can change in place, :func:`_mutable`) by reference; a mutable plain value by its
+#: type and pickle (:func:`_pickled`); any other object by reference, compared by identity
+#: (held, so that its id stays its own while the snapshot lives)
+_SCALAR, _FROZEN, _PICKLED, _OBJECT = 0, 1, 2, 3
 
 
 def _pickled(v) -> bytes:
@@ -304,7 +325,8 @@ def _pickled(v) -> bytes:
 
 
 def _matches(v, held) -> bool:
-    """``v`` is the value a snapshot holds as ``held`` (an attribute entry, not an object's)."""
+    """``v`` is the value a kept swing holds as ``held``: (:data:`_SCALAR`, value) or
+    (:data:`_PICKLED`, (type, pickle))."""
     kind, x = held
     if kind == _SCALAR:
         return _same(v, x)
@@ -312,10 +334,17 @@ def _matches(v, held) -> bool:
     return type(v) is t and _plain(v) and _pickled(v) == b
 
 
+def _is_object(v, t, inside) -> bool:
+    """``v`` (of type ``t``, not a scalar) is held as an object: not plain, or one of the
+    containers (ids ``inside``)."""
+    return _CAN_BE_PLAIN.get(t) is False or id(v) in inside or not _plain(v)
+
+
 class _Snapshot:
-    """One run's state: per container its attributes (:data:`_SCALAR` / :data:`_PICKLED` /
-    :data:`_OBJECT` entries; the containers themselves by identity), the compiled loop's
-    struct bytes, MuJoCo's state and the model's timestep."""
+    """One run's state at the start of its swing: per container its attributes (entries
+    :data:`_SCALAR` / :data:`_FROZEN` / :data:`_PICKLED` / :data:`_OBJECT`; the containers
+    themselves as objects), the compiled loop's struct bytes, MuJoCo's state and the
+    model's timestep."""
 
     def __init__(self, rig_run, conts):
         inside = {id(c) for c in conts}
@@ -323,50 +352,77 @@ class _Snapshot:
         for obj in conts:
             snap = {}
             for k, v in _attrs(obj).items():
-                if type(v) in _SCALARS:
+                t = type(v)
+                if t in _SCALARS:
                     snap[k] = (_SCALAR, v)
-                elif id(v) not in inside and _plain(v):
-                    snap[k] = (_PICKLED, (type(v), _pickled(v)))
+                elif _is_object(v, t, inside):
+                    snap[k] = (_OBJECT, v)
+                elif _mutable(v):
+                    snap[k] = (_PICKLED, (t, _pickled(v)))
                 else:
-                    snap[k] = (_OBJECT, id(v))
+                    snap[k] = (_FROZEN, v)
             self.attrs.append(snap)
-        run = rig_run.compiled.run
-        self.struct = C.string_at(C.addressof(run), C.sizeof(run))
-        self.mj = _mj_state(rig_run.stepper)
-        self.timestep = float(rig_run.stepper.model.opt.timestep)
+        self.struct, self.mj, self.timestep = _engine_state(rig_run)
+
+
+def _engine_state(rig_run) -> tuple:
+    """(the compiled loop's struct bytes, MuJoCo's integration state, the model's timestep)."""
+    run = rig_run.compiled.run
+    return (C.string_at(C.addressof(run), C.sizeof(run)), _mj_state(rig_run.stepper),
+            float(rig_run.stepper.model.opt.timestep))
 
 
 class _Kept:
-    """A kept swing: what changed over it, from what (at the start, as a snapshot holds it)
-    to what (at its end, a value)."""
+    """A kept swing: what changed over it (the run's state now against its snapshot
+    ``before``), from what (held as :func:`_matches` reads it) to what (a copy of the value
+    now, and how to copy it for each branch)."""
 
-    def __init__(self, before: _Snapshot, after: _Snapshot, rig_run):
+    def __init__(self, before: _Snapshot, rig_run, conts):
+        inside = {id(c) for c in conts}
         self.attrs = []
         self.usable = True
-        for b, a in zip(before.attrs, after.attrs):
+        for b, obj in zip(before.attrs, conts):
             changed = {}
-            for k, held in a.items():
-                old = b.get(k)
-                kind, x1 = held
-                if old is not None and old[0] == kind and (_same(old[1], x1) if kind == _SCALAR else old[1] == x1):
-                    continue  # unchanged (a plain value's type and pickle, an object's identity)
-                if kind == _OBJECT or old is None or old[0] == _OBJECT:
-                    self.usable = False  # an object replaced, or a new attribute: not looked into
-                    continue
-                v1 = x1 if kind == _SCALAR else pickle.loads(x1[1])
-                changed[k] = (old, v1, _copier(v1))
+            for k, v1 in _attrs(obj).items():
+                entry = self._change(b.get(k), v1, inside)
+                if entry is not None:
+                    changed[k] = entry
             self.attrs.append(changed)
         import numpy as np
 
+        struct, mj, timestep = _engine_state(rig_run)
         # the changed struct bytes as one index array, their bytes before and after
-        self.struct_at = _changed_bytes(rig_run.compiled.run, before.struct, after.struct)
+        self.struct_at = _changed_bytes(rig_run.compiled.run, before.struct, struct)
         self.struct_before = np.frombuffer(before.struct, dtype=np.uint8)[self.struct_at].copy()
-        self.struct_after = np.frombuffer(after.struct, dtype=np.uint8)[self.struct_at].copy()
-        self.mj_at = (before.mj.view("u8") != after.mj.view("u8")).nonzero()[0]
+        self.struct_after = np.frombuffer(struct, dtype=np.uint8)[self.struct_at].copy()
+        self.mj_at = (before.mj.view("u8") != mj.view("u8")).nonzero()[0]
         self.mj_before = before.mj[self.mj_at].copy()
-        self.mj_after = after.mj[self.mj_at].copy()
-        self.timestep = (before.timestep, after.timestep)
+        self.mj_after = mj[self.mj_at].copy()
+        self.timestep = (before.timestep, timestep)
         self.steps = rig_run.steps
+
+    def _change(self, old, v1, inside):
+        """(held start, value now copied, its copier) of an attribute that changed from the
+        snapshot's entry ``old`` to ``v1``; None if it did not; an object replaced (or a new
+        attribute) makes the swing unusable (not looked into)."""
+        if old is None:
+            self.usable = False
+            return None
+        kind, x0 = old
+        t1 = type(v1)
+        if kind == _SCALAR and t1 in _SCALARS:
+            return None if _same(x0, v1) else ((_SCALAR, x0), v1, None)
+        if (kind == _OBJECT or kind == _FROZEN) and x0 is v1:
+            return None  # the same object (a frozen value cannot have changed inside)
+        if kind == _OBJECT or (t1 not in _SCALARS and _is_object(v1, t1, inside)):
+            self.usable = False
+            return None
+        b0 = x0 if kind == _PICKLED else (type(x0), _pickled(x0))
+        b1 = (t1, _pickled(v1))
+        if b0 == b1:
+            return None  # the same value exactly
+        value = v1 if t1 in _SCALARS else pickle.loads(b1[1])  # (a copy: the run goes on, its lists change in place)
+        return ((_SCALAR, x0) if kind == _SCALAR else (_PICKLED, b0)), value, _copier(value)
 
 
 class Branch:
@@ -399,8 +455,7 @@ class Branch:
         self.cache.stepped += 1
         if self.before is None or self.key in self.cache.swings:
             return
-        after = _Snapshot(rig_run, _containers(rig_run))
-        self.cache.swings[self.key] = _Kept(self.before, after, rig_run)
+        self.cache.swings[self.key] = _Kept(self.before, rig_run, _containers(rig_run))
 
 
 def _fits(kept: _Kept, rig_run, conts):
@@ -410,9 +465,13 @@ def _fits(kept: _Kept, rig_run, conts):
         return None
     missing = object()
     for obj, changed in zip(conts, kept.attrs):
-        get = obj.get if isinstance(obj, dict) else (lambda k, d, o=obj: getattr(o, k, d))
+        if isinstance(obj, dict):
+            for k, (held, _v1, _m) in changed.items():
+                if not _matches(obj.get(k, missing), held):
+                    return None
+            continue
         for k, (held, _v1, _m) in changed.items():
-            if not _matches(get(k, missing), held):
+            if not _matches(getattr(obj, k, missing), held):
                 return None
     if not (_struct_bytes(rig_run.compiled.run)[kept.struct_at] == kept.struct_before).all():
         return None

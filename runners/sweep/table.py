@@ -94,7 +94,10 @@ def _flatten(prefix: str, value: Any, out: dict[str, Any]) -> None:
         out[prefix] = value
     elif t is dict:  # (the record's dicts; any other Mapping takes the general test below)
         for k, v in value.items():
-            _flatten(f"{prefix}.{k}", v, out)
+            if type(v) in _PLAIN_TYPES:  # (most entries: taken here, without the call)
+                out[f"{prefix}.{k}"] = v
+            else:
+                _flatten(f"{prefix}.{k}", v, out)
     elif value is None or isinstance(value, (bool, int, float, str)):
         out[prefix] = value
     elif isinstance(value, Mapping):

@@ -73,8 +73,9 @@ class CompiledLoop:
         r.locate_on, r.loc_max_trials = backend == "mujoco", MAX_TRIALS
         r.e_max, r.t_max, r.settle_speed, r.beta_stop = e_max, t_max, settle_speed, beta_stop
         r.max_steps = max_steps
+        rows = r.halves  # (one view of the array: each r.halves makes a new one)
         for b, (hM, hI) in enumerate(halves):
-            r.halves[b][0], r.halves[b][1] = hM, hI
+            rows[b] = (hM, hI)
         lub = {k: a for a, (k, *_rest) in enumerate(phys.lubricated_pairs)}
         r.n_lub = len(lub)
         self._kinds = []
