@@ -123,6 +123,8 @@ def _plain(v) -> bool:
             if type(x) not in _SCALARS and not _plain(x):
                 return False
         return True
+    if t is BodyState:
+        return _plain(v.positions) and _plain(v.velocities) and _plain(v.angular_velocities) and _plain(v.time)
     can = _CAN_BE_PLAIN.get(t)
     if can is None:
         if len(_CAN_BE_PLAIN) >= _KINDS_SIZE:
@@ -384,7 +386,10 @@ class _Kept:
         for b, obj in zip(before.attrs, conts):
             changed = {}
             for k, v1 in _attrs(obj).items():
-                entry = self._change(b.get(k), v1, inside)
+                old = b.get(k)
+                if old is not None and old[1] is v1:
+                    continue  # the same scalar, frozen value or object (most attributes)
+                entry = self._change(old, v1, inside)
                 if entry is not None:
                     changed[k] = entry
             self.attrs.append(changed)
@@ -465,13 +470,13 @@ def _fits(kept: _Kept, rig_run, conts):
         return None
     missing = object()
     for obj, changed in zip(conts, kept.attrs):
-        if isinstance(obj, dict):
-            for k, (held, _v1, _m) in changed.items():
-                if not _matches(obj.get(k, missing), held):
-                    return None
-            continue
+        get = obj.get if isinstance(obj, dict) else None
         for k, (held, _v1, _m) in changed.items():
-            if not _matches(getattr(obj, k, missing), held):
+            v = getattr(obj, k, missing) if get is None else get(k, missing)
+            if held[0] == _SCALAR:  # (most of them; _matches inlined)
+                if not _same(v, held[1]):
+                    return None
+            elif not _matches(v, held):
                 return None
     if not (_struct_bytes(rig_run.compiled.run)[kept.struct_at] == kept.struct_before).all():
         return None
