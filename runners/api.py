@@ -307,7 +307,8 @@ def sweep(scene: str, vary, engine="theory", preset: str | None = None, *, out=N
     ``workers``: local worker processes (default: the cores); ``dask``: a scheduler address
     or ``'local'`` (a LocalCluster on 127.0.0.1); ``executor``: 'inline', 'pool' or
     'threads' (``--executor``; default: threads when every engine is MuJoCo on the compiled
-    loop, else the pool; in-process for one worker or one task);
+    loop or the script was read from standard input, else the pool; in-process for one
+    worker or one task);
     ``share_swing`` (default True; ``--no-share-swing``): rig points that differ only in
     ``mu`` take the release swing from the first of them (the same rows, docs/sweeps.md).  ``verify``/``tol``/``budget``: the rig
     runs' accuracy check, as :func:`run` (``tol='v=0.01,e=0.005'``, ``budget='levels=6'``);

@@ -76,6 +76,27 @@ def test_the_same_script_with_the_guard_runs_on_the_pool(tmp_path):
     assert "rows 2 ['ok']" in proc.stdout and "on pool (2 workers)" in proc.stdout
 
 
+def test_a_script_read_from_stdin_runs_on_threads_and_refuses_the_pool_at_once(tmp_path):
+    # the workers of a pool re-run the main script as they start: '<stdin>' is no file; a theory
+    # sweep (the pool by default) runs on threads instead
+    body = """
+        import stokes_cradle as sc
+        df = sc.sweep('wet-pair', {'St': [1.0, 3.0]}, engine='theory', workers=2, executor=EXECUTOR)
+        print('rows', len(df), df.attrs['report'][0])
+    """
+    run = [sys.executable, "-"]
+    pool = subprocess.run(run, input=textwrap.dedent(body).replace("EXECUTOR", "'pool'"), capture_output=True,
+                          text=True, cwd=tmp_path, timeout=60)
+    assert pool.returncode == 1 and pool.stderr.count("Traceback") == 1, pool.stderr
+    assert pool.stderr.strip().splitlines()[-1].startswith(
+        "stokes_cradle.runners.errors.WorkersCannotStart: sweep: a pool's worker processes cannot start here") \
+        and "<stdin> is not a file" in pool.stderr
+    default = subprocess.run(run, input=textwrap.dedent(body).replace("EXECUTOR", "None"), capture_output=True,
+                             text=True, cwd=tmp_path, timeout=60)
+    assert default.returncode == 0 and "rows 2" in default.stdout and "on threads (2 workers)" in default.stdout, \
+        default.stderr
+
+
 def test_the_command_line_says_the_same_one_line_and_exits_1(tmp_path):
     # the command line's own entry point, called from a script without the guard
     path = _script(tmp_path, f"""

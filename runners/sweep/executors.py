@@ -24,6 +24,7 @@ from __future__ import annotations
 import logging
 import multiprocessing
 import os
+import sys
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Iterable, Iterator
 
@@ -96,6 +97,24 @@ WORKERS_CANNOT_START = (
 WORKER_RERUNS_A_SWEEP = (
     "stokes_cradle: this worker process is starting by re-running its parent's script, which runs a sweep at its "
     "top level: put the script's code under `if __name__ == \"__main__\":` (docs/sweeps.md); this worker stops here")
+
+
+#: what a pool sweep says when its workers could not re-run the main script (read from stdin)
+WORKERS_CANNOT_READ_THE_SCRIPT = (
+    "sweep: a pool's worker processes cannot start here: each re-runs the main script as it starts, and "
+    "{script} is not a file (a script read from standard input); save the script to a file with its code under "
+    "`if __name__ == \"__main__\":`, or run on threads or inline (executor='threads' or 'inline'; "
+    "--executor threads|inline)")
+
+
+def unreadable_main_script() -> str | None:
+    """The main script's name if pool workers cannot re-run it as they start (read from
+    standard input: ``python - < script``, whose ``__file__`` is ``<stdin>``), else None."""
+    main = sys.modules.get("__main__")
+    script = getattr(main, "__file__", None)
+    if getattr(main, "__spec__", None) is None and script is not None and not os.path.isfile(script):
+        return str(script)
+    return None
 
 
 def stop_a_starting_worker() -> None:
@@ -282,8 +301,10 @@ def make_executor(*, workers: int | None, dask: str | None, engines: Iterable[st
     """The executor a sweep asks for: Dask if ``dask`` is given; else ``kind`` ('inline',
     'pool', 'threads'); by default in-process when one worker or one task would do, else
     ``workers`` threads for a sweep whose engines all step without the GIL
-    (:func:`steps_without_the_gil`, with the runs' ``kernel``), else a pool of ``workers``
-    processes (default: the cores this process may use)."""
+    (:func:`steps_without_the_gil`, with the runs' ``kernel``) or for a main script read
+    from standard input (:func:`unreadable_main_script`: pool workers cannot start from
+    it; asked for, the pool raises :class:`WorkersCannotStart` at once), else a pool of
+    ``workers`` processes (default: the cores this process may use)."""
     if workers is not None and int(workers) < 1:
         raise UsageError(f"option --workers={workers} is not allowed: a whole number >= 1")
     if kind is not None and kind not in EXECUTORS:
@@ -295,6 +316,9 @@ def make_executor(*, workers: int | None, dask: str | None, engines: Iterable[st
         return DaskExecutor(dask, n, engines)
     if kind == "inline" or (kind is None and (n == 1 or n_tasks <= 1)):
         return InlineExecutor(engines)
-    if kind == "threads" or (kind is None and steps_without_the_gil(engines, kernel)):
+    script = unreadable_main_script()
+    if kind == "pool" and script is not None:  # its workers would die with a traceback each
+        raise WorkersCannotStart(WORKERS_CANNOT_READ_THE_SCRIPT.format(script=script))
+    if kind == "threads" or (kind is None and (steps_without_the_gil(engines, kernel) or script is not None)):
         return ThreadExecutor(min(n, max(n_tasks, 1)), engines)
     return PoolExecutor(min(n, max(n_tasks, 1)), engines)
