@@ -32,6 +32,9 @@ import contextlib
 import contextvars
 import ctypes as C
 import enum
+import io
+import math
+import pickle
 
 from stokes_cradle.runners.engines.stepper import BodyState
 
@@ -66,9 +69,21 @@ def swing_key(spec, engine: str, settings) -> tuple:
     """What two runs must share to share their swing (module docstring).  The step limit
     is not part of it (a verified run's later levels get what its budget has left): a
     branch only needs more steps left than the swing took (:func:`_fits`)."""
-    values = tuple(sorted((k, repr(v)) for k, v in spec.values.items() if k not in SWING_FREE))
-    numerics = tuple(sorted((k, repr(v)) for k, v in vars(settings).items() if k != "max_steps"))
+    values = _exact_bytes([kv for kv in sorted(spec.values.items()) if kv[0] not in SWING_FREE])
+    numerics = _exact_bytes([kv for kv in sorted(vars(settings).items()) if kv[0] != "max_steps"])
     return (spec.scene, spec.preset, engine, numerics, values)
+
+
+def _exact_bytes(pairs: list) -> bytes:
+    """The (name, value) pairs as bytes that are equal exactly when the values are: a pickle
+    without its memo (so shared parts are written out each time and only the values count),
+    every float by its bits, every value with its type; ~10x cheaper than a repr per value
+    (a float's shortest repr is the expensive part)."""
+    out = io.BytesIO()
+    writer = pickle.Pickler(out, pickle.HIGHEST_PROTOCOL)
+    writer.fast = True  # (no memo: the pairs hold no cycle)
+    writer.dump(pairs)
+    return out.getvalue()
 
 
 def for_run(rig_run) -> "Branch | None":
@@ -88,7 +103,18 @@ def for_run(rig_run) -> "Branch | None":
 _SCALARS = frozenset((type(None), bool, int, float, str))
 
 
+#: the kinds of value that can be plain (anything else is an object, held by identity)
+_PLAIN_KINDS = (bool, int, float, str, enum.Enum, tuple, list, dict, BodyState)
+#: type -> whether its instances can be plain (a type's bases do not change; at most
+#: _KINDS_SIZE types remembered): most attributes of a run are objects, and the isinstance
+#: chain below costs ~0.6 us each
+_CAN_BE_PLAIN: dict = {}
+_KINDS_SIZE = 512
+
+
 def _plain(v) -> bool:
+    """``v`` is a plain value: None, a number, a string, an enum member, or a tuple, list,
+    dict (string, integer or tuple keys) or :class:`BodyState` of plain values."""
     t = type(v)
     if t in _SCALARS:
         return True
@@ -97,6 +123,13 @@ def _plain(v) -> bool:
             if type(x) not in _SCALARS and not _plain(x):
                 return False
         return True
+    can = _CAN_BE_PLAIN.get(t)
+    if can is None:
+        if len(_CAN_BE_PLAIN) >= _KINDS_SIZE:
+            _CAN_BE_PLAIN.clear()
+        can = _CAN_BE_PLAIN[t] = issubclass(t, _PLAIN_KINDS)
+    if not can:
+        return False
     if v is None or isinstance(v, (bool, int, float, str, enum.Enum)):
         return True
     if isinstance(v, (tuple, list)):
@@ -108,11 +141,25 @@ def _plain(v) -> bool:
     return False
 
 
+#: exact types whose ``==`` is exact identity of value
+_EXACT_EQ = frozenset((type(None), bool, int, str))
+
+
 def _same(a, b) -> bool:
-    """``a`` is ``b`` exactly, for plain values: the same type and the same ``repr`` (a float's
-    repr is its exact value, so -0.0 and 0.0 differ; dicts must also agree in order, else
-    they count as different: the safe side)."""
-    return a is b or (type(a) is type(b) and repr(a) == repr(b))
+    """``a`` is ``b`` exactly, for plain values: the same type and the same value - a float
+    by ``==`` and its sign (so -0.0 and 0.0 differ; a NaN is never the same: the safe side),
+    an int, bool, string or None by ``==``, anything else by its ``repr`` (dicts must also
+    agree in order, else they count as different: the safe side)."""
+    if a is b:
+        return True
+    t = type(a)
+    if t is not type(b):
+        return False
+    if t is float:
+        return a == b and (a != 0.0 or math.copysign(1.0, a) == math.copysign(1.0, b))
+    if t in _EXACT_EQ:
+        return a == b
+    return repr(a) == repr(b)
 
 
 def _mutable(v) -> bool:
@@ -191,7 +238,9 @@ _LEAVES: dict = {}
 def _changed_bytes(struct, before: bytes, after: bytes):
     """The offsets (ascending, an index array) of every byte of every scalar of ``struct``
     that differs between ``before`` and ``after`` (a scalar changed in one byte is taken
-    whole; its leaves found once per struct type: ~6 ms for the compiled loop's ``Run``)."""
+    whole; its leaves found once per struct type: ~6 ms for the compiled loop's ``Run``).
+    The differing bytes are found word by word, then byte by byte inside the differing
+    words only (the ``Run`` is 33 kB, of which a swing changes a few hundred bytes)."""
     import numpy as np
 
     t = type(struct)
@@ -200,13 +249,23 @@ def _changed_bytes(struct, before: bytes, after: bytes):
         owner = np.zeros(C.sizeof(t), dtype=np.intp)  # 1 + the leaf each byte belongs to (0: padding)
         for k, (o, n) in enumerate(leaves):
             owner[o:o + n] = k + 1
-        _LEAVES[t] = (leaves, owner)
-    leaves, owner = _LEAVES[t]
-    diff = np.frombuffer(before, dtype=np.uint8) != np.frombuffer(after, dtype=np.uint8)
-    changed = np.zeros(len(leaves) + 1, dtype=bool)  # by leaf
-    changed[owner[diff]] = True
-    changed[0] = False
-    return changed[owner].nonzero()[0].astype(np.intp)
+        starts = np.array([0] + [o for o, _n in leaves], dtype=np.intp)  # by 1 + leaf, as owner
+        sizes = np.array([0] + [n for _o, n in leaves], dtype=np.intp)
+        _LEAVES[t] = (owner, starts, sizes)
+    owner, starts, sizes = _LEAVES[t]
+    b, a = np.frombuffer(before, dtype=np.uint8), np.frombuffer(after, dtype=np.uint8)
+    whole = len(b) // 8 * 8
+    words = np.flatnonzero(b[:whole].view(np.uint64) != a[:whole].view(np.uint64))
+    at = np.concatenate(((words[:, None] * 8 + np.arange(8)).ravel(), np.arange(whole, len(b))))
+    ids = np.unique(owner[at[b[at] != a[at]]])  # the changed leaves (sorted; 0: padding)
+    ids = ids[ids > 0]
+    if not len(ids):
+        return np.zeros(0, dtype=np.intp)
+    # every byte of those leaves: the ranges starts[k] .. starts[k] + sizes[k], joined
+    first, n = starts[ids], sizes[ids]
+    ends = np.cumsum(n)
+    out = np.arange(ends[-1], dtype=np.intp) + np.repeat(first - (ends - n), n)
+    return np.sort(out)
 
 
 # ---------------------------------------------------------------- a run's state
@@ -231,10 +290,32 @@ def _mj_state(stepper):
     return out
 
 
+#: how a snapshot holds an attribute: a scalar by value, another plain value by its type and
+#: pickle (:func:`_pickled`), any other object by identity
+_SCALAR, _PICKLED, _OBJECT = 0, 1, 2
+
+
+def _pickled(v) -> bytes:
+    """The pickle of a plain value: equal pickles (with equal types) are the same value
+    exactly - every float by its bits, so -0.0 and 0.0 differ, dicts in order - several
+    times cheaper than its ``repr`` (a pickle also writes shared parts once: a value whose
+    parts are shared differently counts as different, the safe side)."""
+    return pickle.dumps(v, pickle.HIGHEST_PROTOCOL)
+
+
+def _matches(v, held) -> bool:
+    """``v`` is the value a snapshot holds as ``held`` (an attribute entry, not an object's)."""
+    kind, x = held
+    if kind == _SCALAR:
+        return _same(v, x)
+    t, b = x
+    return type(v) is t and _plain(v) and _pickled(v) == b
+
+
 class _Snapshot:
-    """One run's state: per container its attributes (plain values canonical, with the
-    value; other objects, and the containers themselves, by identity), the compiled
-    loop's struct bytes, MuJoCo's state and the model's timestep."""
+    """One run's state: per container its attributes (:data:`_SCALAR` / :data:`_PICKLED` /
+    :data:`_OBJECT` entries; the containers themselves by identity), the compiled loop's
+    struct bytes, MuJoCo's state and the model's timestep."""
 
     def __init__(self, rig_run, conts):
         inside = {id(c) for c in conts}
@@ -242,11 +323,12 @@ class _Snapshot:
         for obj in conts:
             snap = {}
             for k, v in _attrs(obj).items():
-                if type(v) in _SCALARS:  # (no container is a scalar; _copy(v) is v)
-                    snap[k] = (True, v)
-                    continue
-                plain = id(v) not in inside and _plain(v)
-                snap[k] = (True, _copy(v)) if plain else (False, id(v))
+                if type(v) in _SCALARS:
+                    snap[k] = (_SCALAR, v)
+                elif id(v) not in inside and _plain(v):
+                    snap[k] = (_PICKLED, (type(v), _pickled(v)))
+                else:
+                    snap[k] = (_OBJECT, id(v))
             self.attrs.append(snap)
         run = rig_run.compiled.run
         self.struct = C.string_at(C.addressof(run), C.sizeof(run))
@@ -255,24 +337,24 @@ class _Snapshot:
 
 
 class _Kept:
-    """A kept swing: what changed over it, from what (at the start) to what (at its end)."""
+    """A kept swing: what changed over it, from what (at the start, as a snapshot holds it)
+    to what (at its end, a value)."""
 
     def __init__(self, before: _Snapshot, after: _Snapshot, rig_run):
         self.attrs = []
         self.usable = True
         for b, a in zip(before.attrs, after.attrs):
             changed = {}
-            for k, (plain, v1) in a.items():
+            for k, held in a.items():
                 old = b.get(k)
-                if old is not None and old[0] == plain:
-                    v0 = old[1]
-                    if v0 is v1 or (type(v0) is type(v1) and (repr(v0) == repr(v1) if plain else v0 == v1)):
-                        continue  # unchanged (_same for plain values, identity otherwise)
-                if not plain or old is None or not old[0]:
+                kind, x1 = held
+                if old is not None and old[0] == kind and (_same(old[1], x1) if kind == _SCALAR else old[1] == x1):
+                    continue  # unchanged (a plain value's type and pickle, an object's identity)
+                if kind == _OBJECT or old is None or old[0] == _OBJECT:
                     self.usable = False  # an object replaced, or a new attribute: not looked into
                     continue
-                v0 = old[1]
-                changed[k] = (v0, v1, _copier(v1), type(v0), repr(v0))  # (v0's type and repr: for _fits)
+                v1 = x1 if kind == _SCALAR else pickle.loads(x1[1])
+                changed[k] = (old, v1, _copier(v1))
             self.attrs.append(changed)
         import numpy as np
 
@@ -329,9 +411,8 @@ def _fits(kept: _Kept, rig_run, conts):
     missing = object()
     for obj, changed in zip(conts, kept.attrs):
         get = obj.get if isinstance(obj, dict) else (lambda k, d, o=obj: getattr(o, k, d))
-        for k, (v0, _v1, _m, t0, r0) in changed.items():
-            v = get(k, missing)  # _same(v, v0), v0's repr made once
-            if not (v is v0 or (type(v) is t0 and repr(v) == r0)):
+        for k, (held, _v1, _m) in changed.items():
+            if not _matches(get(k, missing), held):
                 return None
     if not (_struct_bytes(rig_run.compiled.run)[kept.struct_at] == kept.struct_before).all():
         return None
@@ -355,7 +436,7 @@ def _apply(kept: _Kept, rig_run, conts, mj) -> None:
     import mujoco
 
     for obj, changed in zip(conts, kept.attrs):
-        for k, (_v0, v1, copier, _t0, _r0) in changed.items():
+        for k, (_held, v1, copier) in changed.items():
             value = v1 if copier is None else copier(v1)  # lists are changed in place later: each branch its own
             if isinstance(obj, dict):
                 obj[k] = value
