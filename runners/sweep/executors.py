@@ -21,11 +21,8 @@ workers all died before any of them started raises :class:`WorkersCannotStart` i
 """
 from __future__ import annotations
 
-import logging
-import multiprocessing
 import os
 import sys
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Iterable, Iterator
 
 from stokes_cradle.runners.errors import WorkersCannotStart
@@ -151,7 +148,12 @@ class PoolExecutor:
         self.engines = tuple(engines)
         self._pool = self._new_pool()
 
-    def _new_pool(self) -> ProcessPoolExecutor:
+    def _new_pool(self):
+        """A ``concurrent.futures.ProcessPoolExecutor`` on the fork server (imported here:
+        ~13 ms of a command whose sweep runs on threads or inline)."""
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
         ctx = multiprocessing.get_context("forkserver")
         ctx.set_forkserver_preload(preload_modules(self.engines))
         self._started = ctx.RawValue("b", 0)
@@ -171,6 +173,7 @@ class PoolExecutor:
         return True
 
     def run(self, tasks: list[dict]) -> Iterator[tuple[dict, object]]:
+        from concurrent.futures import FIRST_COMPLETED, wait
         from concurrent.futures.process import BrokenProcessPool
 
         queue = list(reversed(tasks))
@@ -216,6 +219,8 @@ class DaskExecutor:
             raise UsageError("option --dask needs Dask's distributed scheduler: pip install distributed (the dask extra, docs/install.md)") from None
         self.cluster = None
         if address == "local":
+            import logging
+
             self.cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True, host=LOOPBACK,
                                         dashboard_address=f"{LOOPBACK}:0", worker_dashboard_address=None,
                                         silence_logs=logging.ERROR)
