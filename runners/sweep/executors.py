@@ -21,10 +21,8 @@ workers all died before any of them started raises :class:`WorkersCannotStart` i
 """
 from __future__ import annotations
 
-import logging
-import multiprocessing
 import os
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+import sys
 from typing import Iterable, Iterator
 
 from stokes_cradle.runners.errors import WorkersCannotStart
@@ -98,6 +96,24 @@ WORKER_RERUNS_A_SWEEP = (
     "top level: put the script's code under `if __name__ == \"__main__\":` (docs/sweeps.md); this worker stops here")
 
 
+#: what a pool sweep says when its workers could not re-run the main script (read from stdin)
+WORKERS_CANNOT_READ_THE_SCRIPT = (
+    "sweep: a pool's worker processes cannot start here: each re-runs the main script as it starts, and "
+    "{script} is not a file (a script read from standard input); save the script to a file with its code under "
+    "`if __name__ == \"__main__\":`, or run on threads or inline (executor='threads' or 'inline'; "
+    "--executor threads|inline)")
+
+
+def unreadable_main_script() -> str | None:
+    """The main script's name if pool workers cannot re-run it as they start (read from
+    standard input: ``python - < script``, whose ``__file__`` is ``<stdin>``), else None."""
+    main = sys.modules.get("__main__")
+    script = getattr(main, "__file__", None)
+    if getattr(main, "__spec__", None) is None and script is not None and not os.path.isfile(script):
+        return str(script)
+    return None
+
+
 def stop_a_starting_worker() -> None:
     """Stop a sweep asked for by a worker that is re-running its parent's script as it
     starts (:func:`~stokes_cradle.runners.process.starting_as_a_worker`: the script lacks
@@ -132,7 +148,12 @@ class PoolExecutor:
         self.engines = tuple(engines)
         self._pool = self._new_pool()
 
-    def _new_pool(self) -> ProcessPoolExecutor:
+    def _new_pool(self):
+        """A ``concurrent.futures.ProcessPoolExecutor`` on the fork server (imported here:
+        ~13 ms of a command whose sweep runs on threads or inline)."""
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
         ctx = multiprocessing.get_context("forkserver")
         ctx.set_forkserver_preload(preload_modules(self.engines))
         self._started = ctx.RawValue("b", 0)
@@ -152,6 +173,7 @@ class PoolExecutor:
         return True
 
     def run(self, tasks: list[dict]) -> Iterator[tuple[dict, object]]:
+        from concurrent.futures import FIRST_COMPLETED, wait
         from concurrent.futures.process import BrokenProcessPool
 
         queue = list(reversed(tasks))
@@ -197,6 +219,8 @@ class DaskExecutor:
             raise UsageError("option --dask needs Dask's distributed scheduler: pip install distributed (the dask extra, docs/install.md)") from None
         self.cluster = None
         if address == "local":
+            import logging
+
             self.cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True, host=LOOPBACK,
                                         dashboard_address=f"{LOOPBACK}:0", worker_dashboard_address=None,
                                         silence_logs=logging.ERROR)
@@ -282,8 +306,10 @@ def make_executor(*, workers: int | None, dask: str | None, engines: Iterable[st
     """The executor a sweep asks for: Dask if ``dask`` is given; else ``kind`` ('inline',
     'pool', 'threads'); by default in-process when one worker or one task would do, else
     ``workers`` threads for a sweep whose engines all step without the GIL
-    (:func:`steps_without_the_gil`, with the runs' ``kernel``), else a pool of ``workers``
-    processes (default: the cores this process may use)."""
+    (:func:`steps_without_the_gil`, with the runs' ``kernel``) or for a main script read
+    from standard input (:func:`unreadable_main_script`: pool workers cannot start from
+    it; asked for, the pool raises :class:`WorkersCannotStart` at once), else a pool of
+    ``workers`` processes (default: the cores this process may use)."""
     if workers is not None and int(workers) < 1:
         raise UsageError(f"option --workers={workers} is not allowed: a whole number >= 1")
     if kind is not None and kind not in EXECUTORS:
@@ -295,6 +321,9 @@ def make_executor(*, workers: int | None, dask: str | None, engines: Iterable[st
         return DaskExecutor(dask, n, engines)
     if kind == "inline" or (kind is None and (n == 1 or n_tasks <= 1)):
         return InlineExecutor(engines)
-    if kind == "threads" or (kind is None and steps_without_the_gil(engines, kernel)):
+    script = unreadable_main_script()
+    if kind == "pool" and script is not None:  # its workers would die with a traceback each
+        raise WorkersCannotStart(WORKERS_CANNOT_READ_THE_SCRIPT.format(script=script))
+    if kind == "threads" or (kind is None and (steps_without_the_gil(engines, kernel) or script is not None)):
         return ThreadExecutor(min(n, max(n_tasks, 1)), engines)
     return PoolExecutor(min(n, max(n_tasks, 1)), engines)
