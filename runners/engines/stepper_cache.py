@@ -69,7 +69,14 @@ def _fields(obj, skip) -> tuple:
     return tuple(_hashable(getattr(obj, n)) for n in names)
 
 
+#: exact types a key takes as they are
+_ATOMS = frozenset((type(None), bool, int, float, str))
+
+
 def _hashable(v):
+    """``v`` with every list or tuple in it a tuple (a tuple of atoms: ``v`` itself, an equal value)."""
+    if type(v) is tuple and all(type(x) in _ATOMS for x in v):
+        return v
     return tuple(_hashable(x) for x in v) if isinstance(v, (list, tuple)) else v
 
 

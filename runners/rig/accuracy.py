@@ -90,15 +90,16 @@ HALVED = ("gap_fraction", "rotation_step", "dt_free", "landing_overshoot", "hard
 DOUBLED = ("contact_steps", "film_steps")
 
 
-def refined(settings: NumericalSettings | None, level: int) -> NumericalSettings:
+def refined(settings: NumericalSettings | None, level: int, max_steps: int | None = None) -> NumericalSettings:
     """The policy of ``level``: ``settings`` (None = defaults) refined by 2**level in every
     resolution setting (:data:`HALVED`, :data:`DOUBLED`, the fixed or free-flight ``dt``),
-    with ``max_steps`` raised by the same factor."""
+    with ``max_steps`` raised by the same factor (:func:`refined_steps`), or ``max_steps``
+    if given (level >= 1: one settings object made, not two)."""
     s = NumericalSettings() if settings is None else settings
     if level == 0:
         return s
     f = 2.0 ** -level
-    steps = int(min(s.max_steps / f, 1e10))  # (the step cap's allowed range ends at 1e10)
+    steps = refined_steps(s, level) if max_steps is None else max_steps
     if s.policy == "fixed":
         return s.with_(max_steps=steps, **_in_range({"dt": s.dt_fixed * f}))
     changes = {n: getattr(s, n) * f for n in HALVED if n in _FIELD_NAMES}
@@ -106,6 +107,12 @@ def refined(settings: NumericalSettings | None, level: int) -> NumericalSettings
     if s.dt is not None:
         changes["dt"] = s.dt * f
     return s.with_(max_steps=steps, **_in_range(changes))
+
+
+def refined_steps(settings: NumericalSettings, level: int) -> int:
+    """The step cap of ``level`` (:func:`refined`): ``max_steps`` raised by 2**level, at most
+    1e10 (the end of its allowed range)."""
+    return settings.max_steps if level == 0 else int(min(settings.max_steps / 2.0 ** -level, 1e10))
 
 
 #: the fields of NumericalSettings, and (name, default value) of each in field order
@@ -392,7 +399,9 @@ def verified_run(spec, run_level: Callable[[NumericalSettings], Any], settings: 
 
         early = EarlyTwin(run_level, refined(base, 1), budget.steps - base.max_steps)
     for level in range(budget.levels + 1):
-        s = refined(base, level)
+        # (level >= 1: the step cap is what the budget has left, at most the level's own)
+        s = refined(base, level, None if level == 0 else
+                    max(1, min(refined_steps(base, level), budget.steps - steps_total)))
         if level >= 2:
             spent = time.perf_counter() - t0
             if steps_total + 2 * results[-1].steps > budget.steps:
@@ -401,8 +410,6 @@ def verified_run(spec, run_level: Callable[[NumericalSettings], Any], settings: 
             if spent + 2.0 * walls[-1] > budget.wall_s:
                 stop = f"wall budget {budget.wall_s:g} s spent (level {level} would take ~{2 * walls[-1]:.3g} s)"
                 break
-        if level >= 1:
-            s = s.with_(max_steps=max(1, min(s.max_steps, budget.steps - steps_total)))
         w = time.perf_counter()
         own_wall = None
         try:

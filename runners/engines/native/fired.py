@@ -31,6 +31,8 @@ _TEXTS = {
     11: ("rebound", "{crit} at x={x:.6g} m (x_reb={x_reb:.6g} m), v_n={v:.6g} m/s after a neighbour's impulse"),
     12: ("rebound", "hard-sphere collision, v_n={v:.6g} m/s after a neighbour's impulse"),
 }
+#: the film states' words, by code (an enum's ``.value`` costs a descriptor call)
+_FILM_WORDS = tuple(f.value for f in FILMS)
 _ENGAGES = (1,)
 _CHAIN = (11, 12)
 _STICKS = (2, 5, 7)
@@ -60,7 +62,7 @@ def replay(rows, phys, events: list) -> int:
         pm, rt = models[k], rts[k]
         word, text = _TEXTS[code]
         crit = CRITERIA[int(row[6])] if code in _REBOUNDS and row[6] >= 0 else ""
-        film = FILMS[int(row[7])].value if code == 3 else ""
+        film = _FILM_WORDS[int(row[7])] if code == 3 else ""
         if code in _ENGAGES:
             _engage(rt, t, v, row, 5)
         elif code in _CHAIN and row[7]:
