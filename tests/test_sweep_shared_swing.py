@@ -78,6 +78,75 @@ def test_a_kept_swing_that_does_not_fit_is_not_taken():
     assert (result.steps, result.velocities, result.outcome) == (alone.steps, alone.velocities, alone.outcome)
 
 
+def _swing_changing(change, monkeypatch):
+    """Two runs of one swing group (mu 10 and 20 Pa s) with ``change(compiled_loop)`` done
+    at the end of the first run's swing (its first hand-back, where the swing is kept):
+    (the cache, the second run's result, that run alone)."""
+    from stokes_cradle.runners.engines.native import driver
+    from stokes_cradle.runners.rig import shared_swing
+    from stokes_cradle.runners.rig.run_loop import RigRun, run
+    from stokes_cradle.scenes.catalog import resolve
+
+    advance, calls = driver.CompiledLoop.advance, []
+
+    def advance_then_change(self, *args, **kw):
+        out = advance(self, *args, **kw)
+        if not calls:
+            change(self)
+        calls.append(1)
+        return out
+
+    specs = [resolve("stokes-cradle", "hmu_cs_tk", {"v_imp": 1.2, "mu": mu}) for mu in (10.0, 20.0)]
+    alone = run(specs[1], "mujoco")
+    monkeypatch.setattr(driver.CompiledLoop, "advance", advance_then_change)
+    with shared_swing.sharing() as cache:
+        for spec in specs:
+            r = RigRun(spec, "mujoco")
+            while r.step():
+                pass
+            result = r.finish()
+    return cache, result, alone
+
+
+def test_a_swing_that_changes_a_list_two_attributes_hold_is_not_taken(monkeypatch):
+    """RigRun.events is CompiledLoop._event_sink: a branch given a copy per attribute would
+    hold two lists where the independent run holds one, so such a swing is not taken over
+    (today's swings never touch that list: the events are handed back first)."""
+    cache, result, alone = _swing_changing(lambda loop: loop._event_sink.append(("marker", 0.0)), monkeypatch)
+    assert (cache.shared, cache.stepped) == (0, 2)
+    assert (result.steps, result.velocities, result.outcome) == (alone.steps, alone.velocities, alone.outcome)
+
+
+def test_a_swing_that_deletes_an_attribute_is_not_taken(monkeypatch):
+    """An attribute missing at the swing's end would stay in a branch built with it: such a
+    swing is not taken over.  (The loop's ``kernel_seconds`` is taken away while the swing
+    is kept, and put back before the run goes on.)"""
+    from stokes_cradle.runners.rig import shared_swing
+
+    keep, usable = shared_swing.Branch.keep, []
+
+    def keep_without_a_field(self, rig_run):
+        saved = rig_run.compiled.__dict__.pop("kernel_seconds")
+        try:
+            keep(self, rig_run)
+        finally:
+            rig_run.compiled.kernel_seconds = saved
+        usable[:] = [k.usable for k in self.cache.swings.values()]  # (each run that stepped its own calls keep)
+
+    monkeypatch.setattr(shared_swing.Branch, "keep", keep_without_a_field)
+    cache, result, alone = _swing_changing(lambda loop: None, monkeypatch)
+    assert usable == [False] and (cache.shared, cache.stepped) == (0, 2)
+    assert (result.steps, result.velocities, result.outcome) == (alone.steps, alone.velocities, alone.outcome)
+
+
+def test_a_swing_that_changes_nothing_odd_is_taken(monkeypatch):
+    """The same two runs with nothing changed: the second takes the swing (so the two tests
+    above see the guards, not a group that never shares)."""
+    cache, result, alone = _swing_changing(lambda loop: None, monkeypatch)
+    assert (cache.shared, cache.stepped) == (1, 1)
+    assert (result.steps, result.velocities, result.outcome) == (alone.steps, alone.velocities, alone.outcome)
+
+
 def test_the_swing_rules_tell_exact_values_apart():
     """What the shared swing counts as "the same value" is the exact value: -0.0 is not 0.0,
     1 is not 1.0 nor True, a NaN is never the same (the safe side: the run steps its own

@@ -377,21 +377,31 @@ def _engine_state(rig_run) -> tuple:
 class _Kept:
     """A kept swing: what changed over it (the run's state now against its snapshot
     ``before``), from what (held as :func:`_matches` reads it) to what (a copy of the value
-    now, and how to copy it for each branch)."""
+    now, and how to copy it for each branch).  Not ``usable`` (every branch steps its own)
+    if the swing added, deleted or replaced an object attribute, or changed a mutable value
+    that two attributes hold (``RigRun.events`` is ``CompiledLoop._event_sink``): a branch
+    gets a copy per attribute, and the one value would become two."""
 
     def __init__(self, before: _Snapshot, rig_run, conts):
         inside = {id(c) for c in conts}
         self.attrs = []
         self.usable = True
+        copied: set = set()  # the ids of the changed values each branch gets a copy of
         for b, obj in zip(before.attrs, conts):
             changed = {}
-            for k, v1 in _attrs(obj).items():
+            now = _attrs(obj)
+            if len(now) != len(b):  # an attribute added or deleted (an added one: _change too)
+                self.usable = False
+            for k, v1 in now.items():
                 old = b.get(k)
                 if old is not None and old[1] is v1:
                     continue  # the same scalar, frozen value or object (most attributes)
                 entry = self._change(old, v1, inside)
                 if entry is not None:
                     changed[k] = entry
+                    if entry[2] is not None:
+                        self.usable &= id(v1) not in copied  # one list two attributes hold: its copies would be two
+                        copied.add(id(v1))
             self.attrs.append(changed)
         import numpy as np
 
