@@ -462,11 +462,19 @@ def _report_error(ctx: _Context, exc: BaseException, exit_code: int, text: str) 
     return exit_code
 
 
+#: True once :func:`main` reports interruptions itself: the console script's own guard
+#: (:mod:`stokes_cradle.runners.cli_entry`) then writes no JSON object of its own, so a
+#: signal after ``main`` has written one (as its handlers are put back) cannot add a second
+REPORTING = {"interruptions": False}
+
+
 def main(argv: list[str] | None = None) -> int:
+    REPORTING["interruptions"] = False  # (a process may call main more than once)
     restore = process.install_signal_handlers()
     argv = list(sys.argv[1:] if argv is None else argv)
     ctx = _Context(argv)
     try:
+        REPORTING["interruptions"] = True
         os.environ.setdefault("MUJOCO_GL", "egl")
         try:
             return _main(argv, ctx)

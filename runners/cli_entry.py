@@ -40,7 +40,12 @@ def main(argv: list[str] | None = None) -> int:
         return report_interrupted(args, exc)
     try:
         return cli_main(args)
-    except KeyboardInterrupt as exc:  # in the instants around cli.main's installing its handlers
+    except KeyboardInterrupt as exc:  # in the instants around cli.main's installing or restoring its handlers
+        from stokes_cradle.runners.cli import REPORTING
+
+        if REPORTING["interruptions"]:  # cli.main had reported (or written its object): the line only
+            print("cradle: interrupted", file=sys.stderr)
+            return getattr(exc, "exit_code", EXIT_SIGINT)
         return report_interrupted(args, exc)
 
 

@@ -31,8 +31,8 @@ def test_every_scenes_rig_is_constraint_free(scene, preset):
 
 
 def test_native_contacts_and_constraints_keep_their_stages():
-    """MuJoCo's own contacts (the baseline), an equality, a joint limit, a friction loss:
-    each can make a constraint row, so the stages stay on."""
+    """MuJoCo's own contacts (the baseline), an equality, a joint limit, a friction loss, a
+    capstan: each can make a constraint row, so the stages stay on."""
     assert not mj_engine.constraint_free(_model("newtons-cradle", native=True))
     variants = {
         "limit": '<mujoco><worldbody><body><joint type="hinge" range="-1 1"/><geom size="0.1" contype="0" '
@@ -43,6 +43,11 @@ def test_native_contacts_and_constraints_keep_their_stages():
                    '<geom size="0.1"/></body></worldbody></mujoco>',
         "equality": '<mujoco><worldbody><body name="a"><freejoint/><geom size="0.1" contype="0" conaffinity="0"/>'
                     '</body></worldbody><equality><weld body1="a"/></equality></mujoco>',
+        # a tendon path point's capstan friction: a constraint row of its own (mjCNSTR_FRICTION_CAPSTAN)
+        "capstan": '<mujoco><worldbody><site name="a" pos="-0.5 0 1"/><site name="mid" pos="0 0 1.2"/>'
+                   '<body pos="0 0 0.5"><freejoint/><geom size="0.1" contype="0" conaffinity="0" mass="1"/>'
+                   '<site name="s"/></body></worldbody><tendon><spatial stiffness="100" springlength="0.5">'
+                   '<site site="a"/><site site="mid" capstan="0.5"/><site site="s"/></spatial></tendon></mujoco>',
     }
     for name, xml in variants.items():
         m = mujoco.MjModel.from_xml_string(xml)

@@ -112,6 +112,29 @@ def test_an_interruption_before_main_reports_still_writes_the_json(signum, code,
     assert capsys.readouterr().out == ""
 
 
+def test_a_signal_as_the_handlers_are_put_back_adds_no_second_object(monkeypatch, capsys):
+    """A Ctrl-C that lands after cli.main has written its object, as it puts the previous
+    handlers back, reaches the console script's guard: the line and exit 130, and still one
+    JSON object on stdout (the command's)."""
+    from stokes_cradle.runners import cli_entry, process
+
+    install = process.install_signal_handlers
+
+    def install_then_interrupt_on_restore():
+        restore = install()
+
+        def restore_then_interrupt():
+            restore()
+            raise KeyboardInterrupt
+        return restore_then_interrupt
+
+    monkeypatch.setattr(process, "install_signal_handlers", install_then_interrupt_on_restore)
+    assert cli_entry.main(["scenes", "--json"]) == 130
+    out, err = capsys.readouterr()
+    assert err.strip() == "cradle: interrupted"
+    assert json.loads(out)["status"] == "ok"  # one object: json.loads refuses a second
+
+
 def test_broken_pipe_exits_quietly(tmp_path):
     """stdout closed by its reader: cradle says nothing and exits 141 (128 + SIGPIPE, what a
     C tool killed by SIGPIPE reports, so `set -o pipefail` sees the cut).  Deterministic

@@ -18,8 +18,8 @@ Then issue 22's sweep, ``cradle sweep stokes-cradle --preset hmu_cs_tk --engine 
 values, 80 points; ``smoke`` 2 x 3 in-process), verified and ``--no-verify``, on every
 executor: in-process with every swing stepped (``--no-share-swing``, the per-point path),
 in-process, the pool, threads, Dask; the shared swings' rows are checked equal to the
-per-point rows in the same run.  Every row starts with the process's set-up memos
-empty (:func:`_forget_shared_set_up`), so no row is timed warm on the ones before it.
+per-point rows in the same run.  Every row starts with the rig-geometry memos and the
+pooled steppers emptied (:func:`_forget_shared_set_up`).
 Nothing is asserted about speed (the machine is
 shared): read the ratios.
 """
@@ -55,10 +55,10 @@ def _issue_map(mode: str) -> tuple[str, dict]:
 
 
 def _forget_shared_set_up() -> None:
-    """Every row of the issue's sweep starts with this process's set-up memos empty (the rig
-    geometry, the sphere lines, the pooled MuJoCo steppers; docs/sweeps.md, "set-up shared
-    between points"): the rows run the same grid, and a row that inherits the memos of the
-    rows before it would be timed warm against a cold first row."""
+    """Every row of the issue's sweep starts with the rig-geometry memos (the pendulum
+    geometries, the sphere lines) and the pooled MuJoCo steppers emptied (docs/sweeps.md,
+    "set-up shared between points"), since the rows run the same grid; the other memos (the
+    scenes' parsed presets, a stepper's MJCF by template) stay, worth little."""
     from stokes_cradle.runners.engines import stepper_cache
     from stokes_cradle.scenes.rig_builder import clear_memos
 

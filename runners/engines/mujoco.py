@@ -76,17 +76,30 @@ def _on_mujoco_warning(msg: str) -> None:
 if mujoco.get_mju_user_warning() is None:
     mujoco.set_mju_user_warning(_on_mujoco_warning)
 
+#: the constraint types whose sources :func:`constraint_free` checks (MuJoCo 4.2's nine):
+#: a MuJoCo with another type is not judged constraint-free (its source is not looked for)
+KNOWN_CONSTRAINTS = frozenset({"mjCNSTR_EQUALITY", "mjCNSTR_FRICTION_DOF", "mjCNSTR_FRICTION_TENDON",
+                               "mjCNSTR_FRICTION_CAPSTAN", "mjCNSTR_LIMIT_JOINT", "mjCNSTR_LIMIT_TENDON",
+                               "mjCNSTR_CONTACT_FRICTIONLESS", "mjCNSTR_CONTACT_PYRAMIDAL",
+                               "mjCNSTR_CONTACT_ELLIPTIC"})
+
+
 def constraint_free(model) -> bool:
     """True if ``model`` can never make a constraint row: no geom pair that may collide
     (``contype_i & conaffinity_j`` zero both ways for every pair, no explicit ``<pair>``), no
-    equality, no limited joint or tendon, no friction loss, no flex.  Then MuJoCo's
-    constraint stage always has ``nefc = 0`` and its solver sets ``qacc = qacc_smooth``
-    (MuJoCo's computation chapter, "constraint model"), which is what the stage does when
-    disabled."""
+    equality, no limited joint or tendon, no friction loss (dof, tendon, or a tendon path
+    point's capstan friction), no flex, and no constraint type beyond
+    :data:`KNOWN_CONSTRAINTS`.  Then MuJoCo's constraint stage always has ``nefc = 0`` and
+    its solver sets ``qacc = qacc_smooth`` (MuJoCo's computation chapter, "constraint
+    model"), which is what the stage does when disabled."""
+    types = {name for name in dir(mujoco.mjtConstraint) if name.startswith("mjCNSTR_")}
+    if not types <= KNOWN_CONSTRAINTS:
+        return False
     contype = model.geom_contype.astype(np.int64)
     conaffinity = model.geom_conaffinity.astype(np.int64)
     may_collide = (contype[:, None] & conaffinity[None, :]) | (conaffinity[:, None] & contype[None, :])
     return bool(model.npair == 0 and model.neq == 0 and getattr(model, "nflex", 0) == 0
+                and getattr(model, "ncap", 0) == 0
                 and not may_collide.any() and not model.jnt_limited.any() and not model.tendon_limited.any()
                 and not model.dof_frictionloss.any() and not model.tendon_frictionloss.any())
 
