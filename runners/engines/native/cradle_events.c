@@ -119,28 +119,32 @@ static void add_guard(cr_run *run, int k, int kind, double sc, double c) {
 
 /* EventGuards.start's G0: the smallest scaled guard at the step's start, with the speeds the
  * guards are set up from (r5-locate: the located step's first bracket, cradle_locate.c) */
+/* One guard's scaled value at gap x and speed v (EventGuards' table, events.py: positive
+ * while the event has not happened); a hard guard's c is 0, so (x - c) is x to the bit */
+static double scaled_guard(cr_run *run, int g, double x, double v) {
+    int k = run->guard_k[g], kind = run->guard_kind[g];
+    double sc = run->guard_sc[g], c = run->guard_c[g];
+    if (kind == CR_G_REB) {
+        int32_t crit;
+        return (x - cr_rebound_gap_of(run, k, v > 0.0 ? v : 0.0, &crit)) / sc;
+    } else if (kind == CR_G_ENTRY || kind == CR_G_HARD) {
+        return (x - c) / sc;
+    } else if (kind == CR_G_EXIT) {
+        return (c - x) / sc;
+    } else if (kind == CR_G_ARREST) {
+        return (v - c) / sc;
+    } else if (kind == CR_G_TOUCH) {
+        return (x + c) / sc;
+    }
+    return (-x - c) / sc;
+}
+
 static double guards_g0(cr_run *run, const cr_kin *kin, const double *vs) {
     double G0 = INFINITY;
     int g;
     for (g = 0; g < run->n_guards; g++) {
-        int k = run->guard_k[g], kind = run->guard_kind[g];
-        double sc = run->guard_sc[g], c = run->guard_c[g], x = kin[k].x, v = vs ? vs[k] : kin[k].v, val;
-        if (kind == CR_G_REB) {
-            int32_t crit;
-            val = (x - cr_rebound_gap_of(run, k, v > 0.0 ? v : 0.0, &crit)) / sc;
-        } else if (kind == CR_G_ENTRY) {
-            val = (x - c) / sc;
-        } else if (kind == CR_G_HARD) {
-            val = x / sc;
-        } else if (kind == CR_G_EXIT) {
-            val = (c - x) / sc;
-        } else if (kind == CR_G_ARREST) {
-            val = (v - c) / sc;
-        } else if (kind == CR_G_TOUCH) {
-            val = (x + c) / sc;
-        } else {
-            val = (-x - c) / sc;
-        }
+        int k = run->guard_k[g];
+        double val = scaled_guard(run, g, kin[k].x, vs ? vs[k] : kin[k].v);
         if (val < G0) G0 = val;
     }
     return G0;
@@ -195,9 +199,9 @@ double cr_guards_value(cr_run *run, const cr_kin *kin1) {
     double G = INFINITY, v[CR_MAX_PAIRS];
     int g, have_v = 0;
     for (g = 0; g < run->n_guards; g++) {
-        int k = run->guard_k[g], kind = run->guard_kind[g];
-        double sc = run->guard_sc[g], c = run->guard_c[g], x = kin1[k].x, val;
-        if ((kind == CR_G_REB || kind == CR_G_ARREST) && !have_v) {
+        int k = run->guard_k[g], kind = run->guard_kind[g], needs_v = kind == CR_G_REB || kind == CR_G_ARREST;
+        double val;
+        if (needs_v && !have_v) {
             int q;
             /* a film's gap at or below zero: the trial went through it (EventGuards.value) */
             for (q = 0; q < run->n_pairs; q++)
@@ -211,21 +215,7 @@ double cr_guards_value(cr_run *run, const cr_kin *kin1) {
             }
             have_v = 1;
         }
-        if (kind == CR_G_REB) {
-            int32_t crit;
-            double vk = v[k];
-            val = (x - cr_rebound_gap_of(run, k, vk > 0.0 ? vk : 0.0, &crit)) / sc;
-        } else if (kind == CR_G_ENTRY || kind == CR_G_HARD) {
-            val = (x - c) / sc;
-        } else if (kind == CR_G_EXIT) {
-            val = (c - x) / sc;
-        } else if (kind == CR_G_ARREST) {
-            val = (v[k] - c) / sc;
-        } else if (kind == CR_G_TOUCH) {
-            val = (x + c) / sc;
-        } else {
-            val = (-x - c) / sc;
-        }
+        val = scaled_guard(run, g, kin1[k].x, needs_v ? v[k] : 0.0);
         if (val < G) G = val;
     }
     return G;

@@ -64,6 +64,13 @@ static int ev_xv(cr_run *run, int k, int code, double x, double v) {
     return 1;
 }
 
+/* the film holds the pair (agglomerated): the event (code) with (x, v) */
+static int stick(cr_run *run, cr_rt *r, int k, int code, double x, double v) {
+    r->film = CR_AGGLOMERATED;
+    r->stuck = 1.0;
+    return ev_xv(run, k, code, x, v);
+}
+
 /* the rebound impulse m (1 + e_dry) v (eq. 2.4) and the film in rebound: the event (code)
  * with (x, v, x_reb, criterion); NULL if the event buffer is full (Python takes it) */
 static double *rebound(cr_run *run, const cr_pair *pm, cr_rt *r, int k, int code, double x, double v, double x_reb,
@@ -141,17 +148,13 @@ int cr_fire_wet(cr_run *run, int k, double x, double v) {
             if (r->x_prev > x_lim && x < (1.0 - run->rebound_tolerance) * x_lim) return 0; /* jumped: Python fails */
             return rebound(run, pm, r, k, CR_EV_REBOUND, x, v, x_reb, r->crit) != NULL;
         } else if (v < va && cr_lub_stops(pm, x, v, 1, pm->x_b > x_reb ? pm->x_b : x_reb)) {
-            r->film = CR_AGGLOMERATED;
-            r->stuck = 1.0;
-            return ev_xv(run, k, CR_EV_ARRESTED, x, v);
+            return stick(run, r, k, CR_EV_ARRESTED, x, v);
         }
     } else if (film == CR_REBOUND) {
         if (x >= pm->x_f) {
             return separate(run, pm, r, k, CR_EV_SEPARATED, x, v);
         } else if (v >= 0.0 || (v > -va && !pm->bridge && cr_lub_stops(pm, x, -v, 0, 0.0))) {
-            r->film = CR_AGGLOMERATED;
-            r->stuck = 1.0;
-            return ev_xv(run, k, CR_EV_STOPPED, x, v);
+            return stick(run, r, k, CR_EV_STOPPED, x, v);
         }
     } else if (film == CR_AGGLOMERATED) {
         if (x >= pm->x_f) {
